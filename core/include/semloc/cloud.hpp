@@ -1,0 +1,38 @@
+#pragma once
+// Frames as the stages see them: an organized XYZRGBA cloud (NaN where the
+// sensor saw nothing), whether it really carries colour, and the camera.
+#include <pcl/point_cloud.h>
+#include <pcl/point_types.h>
+
+#include <string>
+
+namespace semloc {
+
+using PointT = pcl::PointXYZRGBA;
+using Cloud = pcl::PointCloud<PointT>;
+using Normals = pcl::PointCloud<pcl::Normal>;
+
+/// Pinhole intrinsics of the depth camera (Kinect defaults).
+/// Pinhole intrinsics of the depth camera (Kinect defaults) for an image of
+/// width x height; loadFrame scales them to the cloud's actual size.
+struct Camera {
+  double fx = 525.0, fy = 525.0, cx = 319.5, cy = 239.5;
+  int width = 640, height = 480;
+  Camera scaledTo(int w, int h) const;
+};
+
+struct FrameCloud {
+  std::string path;       // file it came from, for error messages
+  Cloud::ConstPtr cloud;  // organized when height > 1
+  bool has_color = false; // the PCD had an rgb or rgba field
+  Camera camera;          // scaled to the cloud's width/height
+};
+
+/// Load a PCD (ascii, binary or binary_compressed; rgb or rgba or no colour).
+/// Throws semloc::Error naming the file when it is missing, unreadable or empty.
+FrameCloud loadFrame(const std::string& path, const Camera& camera = {});
+
+/// Number of finite points.
+std::size_t countFinite(const Cloud& cloud);
+
+}  // namespace semloc

@@ -1,0 +1,11 @@
+#pragma once
+#include <string>
+
+#include "semloc/params.hpp"
+
+namespace semloc {
+/// XXH3-64 of a file's content as 16 hex digits; throws naming the file.
+std::string hashFile(const std::string& path);
+/// {"path": path, "xxh3_64": hashFile(path)}
+Json inputRecord(const std::string& path);
+}  // namespace semloc

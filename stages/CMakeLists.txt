@@ -1,0 +1,10 @@
+# One thin main per executable: parse options, echo them, call core, report.
+set(SEMLOC_STAGES detect describe cluster encode train classify score validate)
+add_custom_target(semloc_stages)
+foreach(stage ${SEMLOC_STAGES})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}.cpp)
+    add_executable(${stage} ${stage}.cpp)
+    target_link_libraries(${stage} PRIVATE semloc_core)
+    add_dependencies(semloc_stages ${stage})
+  endif()
+endforeach()

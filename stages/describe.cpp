@@ -1,0 +1,63 @@
+// describe: local 3D descriptors at the keypoints, or a global descriptor per frame.
+#include "semloc/hash.hpp"
+#include "semloc/normals.hpp"
+#include "semloc/pipeline.hpp"
+#include "semloc/stage.hpp"
+
+int main(int argc, char** argv) {
+  using namespace semloc;
+  StageCli cli("describe",
+               "Compute 3D descriptors at the keypoints of every frame (local features), or one\n"
+               "global descriptor per frame straight from the manifest (global features: esf).\n\n"
+               "Features:\n" + FeatureRegistry::instance().describe() +
+               "Normals (computed once per frame, shared by every feature; set with --normal-param):\n" +
+               describeParams(normalParamSpecs()));
+  std::string keypoints, manifest_path, sequence, feature = "fpfh", out;
+  std::vector<std::string> normal_overrides;
+  auto& a = cli.app();
+  a.add_option("--keypoints", keypoints, "keypoints artifact from detect (local features)");
+  a.add_option("--manifest", manifest_path, "dataset manifest: camera intrinsics; frames for global features");
+  a.add_option("--sequence", sequence, "sequence name (global features)");
+  a.add_option("--feature", feature, "feature (see above)")->capture_default_str();
+  a.add_option("--out", out, "descriptors artifact to write (.h5)")->required();
+  auto& overrides = cli.paramOption("--param", "feature parameter, repeatable (see above)");
+  a.add_option("--normal-param", normal_overrides, "normal estimation parameter, repeatable")
+      ->type_name("KEY=VALUE")->take_all();
+  cli.threadsOption();
+  return cli.run(argc, argv, [&] {
+    const auto& info = FeatureRegistry::instance().get(feature);
+    auto params = resolveParams(info.params, overrides, "feature " + feature);
+    auto nparams = resolveParams(normalParamSpecs(), normal_overrides, "normals");
+    cli.report("feature " + feature + " " + params.json().dump() + " normals " + nparams.json().dump());
+    Json pj = {{"feature", feature}, {"feature_params", params.json()}, {"normal_params", nparams.json()}};
+    if (info.make(params)->isGlobal()) {
+      if (manifest_path.empty() || sequence.empty())
+        throw Error("global feature " + feature + " needs --manifest and --sequence");
+      auto m = loadManifest(manifest_path);
+      pj["sequence"] = sequence;
+      Provenance prov{"describe", pj};
+      prov.inputs.push_back(inputRecord(manifest_path));
+      auto h = describeGlobal(m, sequence, feature, params, nparams, prov);
+      writeHistograms(out, h);
+      cli.report("wrote " + out + ": " + std::to_string(h.histograms.rows) + " global descriptors of dimension " +
+                 std::to_string(h.histograms.cols));
+      return;
+    }
+    if (keypoints.empty()) throw Error("local feature " + feature + " needs --keypoints");
+    Camera camera;
+    Provenance prov{"describe", pj};
+    prov.inputs.push_back(inputRecord(keypoints));
+    if (!manifest_path.empty()) {
+      camera = loadManifest(manifest_path).camera;
+      prov.inputs.push_back(inputRecord(manifest_path));
+    }
+    auto kp = readKeypoints(keypoints);
+    auto d = describeKeypoints(kp, camera, feature, params, nparams, prov);
+    std::uint64_t dropped = 0;
+    for (auto x : d.dropped) dropped += x;
+    writeDescriptors(out, d);
+    cli.report("wrote " + out + ": " + std::to_string(d.count()) + " descriptors of dimension " +
+               std::to_string(d.dim) + " (" + std::to_string(dropped) + " dropped) in " +
+               std::to_string(d.frames.size()) + " frames");
+  });
+}

@@ -1,0 +1,75 @@
+#include "test_support.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+#include <sys/wait.h>
+
+namespace semloc::test {
+
+TempDir::TempDir(const std::string& tag) {
+  static std::atomic<int> counter{0};
+  auto base = fs::temp_directory_path();
+  path_ = base / (tag + "-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  fs::remove_all(path_);
+  fs::create_directories(path_);
+}
+
+TempDir::~TempDir() {
+  if (!std::getenv("SEMLOC_KEEP_TMP")) {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+}
+
+RunResult run(const std::string& command) {
+  RunResult r;
+  std::string cmd = command + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) throw std::runtime_error("popen failed: " + command);
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  int status = ::pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return r;
+}
+
+std::string bin(const std::string& name) { return std::string(SEMLOC_BIN_DIR) + "/" + name; }
+std::string sourceDir() { return SEMLOC_SOURCE_DIR; }
+std::string kinectDir() { return SEMLOC_KINECT_DIR; }
+
+std::vector<std::string> kinectFrames() {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(kinectDir(), ec))
+    if (e.path().extension() == ".pcd") out.push_back(e.path().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void writeText(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+bool sameBytes(const std::string& a, const std::string& b) { return readText(a) == readText(b); }
+
+}  // namespace semloc::test

@@ -1,0 +1,42 @@
+#pragma once
+// Helpers shared by the tests: temp folders, running the real executables,
+// the real Kinect frames.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace semloc::test {
+
+namespace fs = std::filesystem;
+
+/// A fresh folder under the system temp dir, removed at destruction
+/// (kept when SEMLOC_KEEP_TMP is set, for debugging).
+class TempDir {
+ public:
+  explicit TempDir(const std::string& tag = "semloc");
+  ~TempDir();
+  const fs::path& path() const { return path_; }
+  std::string operator/(const std::string& rel) const { return (path_ / rel).string(); }
+
+ private:
+  fs::path path_;
+};
+
+struct RunResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr together
+};
+
+/// Run a shell command line, capturing its output.
+RunResult run(const std::string& command);
+/// Path of a built executable (stage or tool), e.g. bin("detect").
+std::string bin(const std::string& name);
+std::string sourceDir();
+/// The real Kinect frames in ../shared/data/kinect (sorted); empty if absent.
+std::vector<std::string> kinectFrames();
+std::string kinectDir();
+std::string readText(const std::string& path);
+void writeText(const std::string& path, const std::string& text);
+bool sameBytes(const std::string& a, const std::string& b);
+
+}  // namespace semloc::test
