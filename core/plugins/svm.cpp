@@ -1,0 +1,474 @@
+// svm: libsvm C-SVC (one-vs-one) on a precomputed exponential chi-square kernel
+//   K(x, y) = exp(-gamma * chi2(x, y)),  chi2 = sum_i (x_i - y_i)^2 / (x_i + y_i)  (0/0 terms = 0)
+//   gamma   = gamma_scale / mean chi2 over all training pairs i < j (label-free; 1/mean := 1 if mean = 0)
+//
+// C and gamma_scale: with cv_folds >= 2, every (C, gamma_scale) of c_grid x
+// gamma_scale_grid is scored by stratified cv_folds-fold cross-validation on
+// the training set (folds from stratifiedFolds(y, n, cv_folds, seed)), by plain
+// accuracy of the held-out predictions. The best wins; ties go to the smaller
+// C, then to the gamma_scale nearest 1 (|log gamma_scale|), then the smaller
+// gamma_scale. cv_folds = 0 uses the given C and gamma_scale. The mean chi2 is
+// computed once from all training rows, so every fold shares one kernel.
+//
+// Saved in /model: libsvm_model (string: libsvm's own model text, the SVs
+// renumbered 1..n_sv), support_vectors float32[n_sv, dim] (the training rows
+// the SVs are, in libsvm's SV order), sv_train_index int64[n_sv] (their row in
+// the training set), class_index int32[n_labels] (libsvm's label order; the
+// labels are indices into /classes); attributes gamma, gamma_scale, C, dim,
+// n_classes, probability.
+//
+// scores: "votes" (one-vs-one votes per class) or, with probability=true,
+// "probability" (libsvm's pairwise-coupling estimates; libsvm's internal
+// 5-fold CV for them uses rand(), seeded with srand(seed) before training).
+#include <libsvm/svm.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "semloc/error.hpp"
+#include "semloc/h5io.hpp"
+#include "semloc/kernels.hpp"
+#include "semloc/plugins.hpp"
+#include "semloc/registry.hpp"
+#include "semloc/stage.hpp"
+#include "semloc/validation.hpp"
+
+namespace semloc {
+namespace {
+
+void silentPrint(const char*) {}
+
+struct ModelDeleter {
+  void operator()(svm_model* m) const { svm_free_and_destroy_model(&m); }
+};
+using ModelPtr = std::unique_ptr<svm_model, ModelDeleter>;
+
+std::vector<double> parseGrid(const std::string& text, const std::string& name) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && item[used] == ' ') ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0.0)
+      throw Error("classifier svm: " + name + ": '" + item + "' is not a positive number (" + name + "=" +
+                  text + ")");
+    out.push_back(v);
+  }
+  if (out.empty()) throw Error("classifier svm: " + name + " is empty");
+  return out;
+}
+
+/// A file in the temp folder, removed on destruction.
+class TempFile {
+ public:
+  TempFile() {
+    std::string pattern = (std::filesystem::temp_directory_path() / "semloc-svm-XXXXXX").string();
+    int fd = ::mkstemp(pattern.data());
+    if (fd < 0) throw Error("svm: cannot create a temporary file in " + pattern);
+    ::close(fd);
+    path_ = pattern;
+  }
+  ~TempFile() { std::remove(path_.c_str()); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+std::string readAll(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (!in && !in.eof()) throw Error(path + ": cannot read libsvm model");
+  return s.str();
+}
+
+/// Kernel rows in libsvm's precomputed layout: row i is
+/// {0: i+1} {1: K(i,0)} ... {cols: K(i,cols-1)} {-1}.
+class KernelRows {
+ public:
+  KernelRows(const std::vector<double>& dist, std::size_t rows, std::size_t cols, double gamma)
+      : rows_(rows), width_(cols + 2), nodes_(rows * width_) {
+    parallelFor(rows, [&](std::size_t i) {
+      svm_node* r = nodes_.data() + i * width_;
+      r[0].index = 0;
+      r[0].value = static_cast<double>(i + 1);
+      const double* d = dist.data() + i * cols;
+      for (std::size_t k = 0; k < cols; ++k) {
+        r[k + 1].index = static_cast<int>(k + 1);
+        r[k + 1].value = expChi2FromDistance(d[k], gamma);
+      }
+      r[cols + 1].index = -1;
+      r[cols + 1].value = 0.0;
+    });
+  }
+  svm_node* row(std::size_t i) { return nodes_.data() + i * width_; }
+
+ private:
+  std::size_t rows_, width_;
+  std::vector<svm_node> nodes_;
+};
+
+struct Options {
+  double C = 10.0, gamma_scale = 1.0, eps = 1e-3;
+  int cv_folds = 5;
+  std::vector<double> c_grid, gamma_grid;
+  bool balanced = false, probability = false;
+  std::uint64_t seed = 1;
+};
+
+/// Train on rows `subset` of `k` (all of them if empty). The model points into k.
+ModelPtr train(KernelRows& k, const std::vector<std::size_t>& subset, const std::vector<std::int32_t>& y,
+               int n_classes, double C, const Options& o, bool probability) {
+  std::vector<svm_node*> x;
+  std::vector<double> labels;
+  x.reserve(subset.size());
+  labels.reserve(subset.size());
+  std::vector<int> count(static_cast<std::size_t>(n_classes), 0);
+  for (auto i : subset) {
+    x.push_back(k.row(i));
+    labels.push_back(static_cast<double>(y[i]));
+    ++count[static_cast<std::size_t>(y[i])];
+  }
+  std::vector<int> weight_label;
+  std::vector<double> weight;
+  if (o.balanced) {
+    int present = 0;
+    for (int c : count) present += c > 0;
+    for (int c = 0; c < n_classes; ++c)
+      if (count[c] > 0) {
+        weight_label.push_back(c);
+        weight.push_back(static_cast<double>(subset.size()) / (present * static_cast<double>(count[c])));
+      }
+  }
+  svm_problem prob;
+  prob.l = static_cast<int>(subset.size());
+  prob.y = labels.data();
+  prob.x = x.data();
+  svm_parameter p{};
+  p.svm_type = C_SVC;
+  p.kernel_type = PRECOMPUTED;
+  p.degree = 3;
+  p.gamma = 0.0;
+  p.coef0 = 0.0;
+  p.cache_size = 100;
+  p.eps = o.eps;
+  p.C = C;
+  p.nr_weight = static_cast<int>(weight.size());
+  p.weight_label = weight_label.empty() ? nullptr : weight_label.data();
+  p.weight = weight.empty() ? nullptr : weight.data();
+  p.nu = 0.5;
+  p.p = 0.1;
+  p.shrinking = 1;
+  p.probability = probability ? 1 : 0;
+  if (const char* err = svm_check_parameter(&prob, &p)) throw Error(std::string("classifier svm: libsvm: ") + err);
+  // svm_train copies what it keeps (labels, weights) and points only into the node rows.
+  return ModelPtr(svm_train(&prob, &p));
+}
+
+class Svm final : public Classifier {
+ public:
+  explicit Svm(const Params& params) {
+    svm_set_print_string_function(&silentPrint);
+    o_.C = params.num("C");
+    o_.gamma_scale = params.num("gamma_scale");
+    o_.eps = params.num("eps");
+    o_.cv_folds = static_cast<int>(params.integer("cv_folds"));
+    o_.c_grid = parseGrid(params.str("c_grid"), "c_grid");
+    o_.gamma_grid = parseGrid(params.str("gamma_scale_grid"), "gamma_scale_grid");
+    const auto cw = params.str("class_weight");
+    if (cw != "none" && cw != "balanced")
+      throw Error("classifier svm: class_weight '" + cw + "' is not one of none, balanced");
+    o_.balanced = cw == "balanced";
+    o_.probability = params.flag("probability");
+    o_.seed = static_cast<std::uint64_t>(params.integer("seed"));
+    if (!(o_.C > 0.0) || !std::isfinite(o_.C)) throw Error("classifier svm: C must be > 0");
+    if (!(o_.gamma_scale > 0.0) || !std::isfinite(o_.gamma_scale))
+      throw Error("classifier svm: gamma_scale must be > 0");
+    if (!(o_.eps > 0.0)) throw Error("classifier svm: eps must be > 0");
+    if (o_.cv_folds < 0 || o_.cv_folds == 1)
+      throw Error("classifier svm: cv_folds must be 0 (no search) or >= 2, got " + std::to_string(o_.cv_folds));
+  }
+
+  void fit(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes) override {
+    checkTrainingData(x, y, n_classes);
+    const std::size_t n = x.rows;
+    n_classes_ = n_classes;
+    dim_ = x.cols;
+    const auto dist = selfDistances(x, Distance::Chi2);
+    mean_chi2_ = meanPairDistance(dist, n);
+    const double inv_mean = mean_chi2_ > 0.0 ? 1.0 / mean_chi2_ : 1.0;
+
+    info_ = Json::object();
+    double C = o_.C, gscale = o_.gamma_scale;
+    if (o_.cv_folds >= 2) {
+      const auto fold = stratifiedFolds(y, n_classes, o_.cv_folds, o_.seed);
+      Json grid = Json::array();
+      double best_acc = -1.0;
+      for (double g : o_.gamma_grid) {
+        KernelRows k(dist, n, n, g * inv_mean);
+        const std::size_t nc = o_.c_grid.size(), nf = static_cast<std::size_t>(o_.cv_folds);
+        std::vector<std::vector<std::int32_t>> pred(nc, std::vector<std::int32_t>(n, -1));
+        parallelFor(nc * nf, [&](std::size_t task) {
+          const std::size_t ci = task / nf;
+          const int f = static_cast<int>(task % nf);
+          std::vector<std::size_t> tr, te;
+          for (std::size_t i = 0; i < n; ++i) (fold[i] == f ? te : tr).push_back(i);
+          bool one_class = true;
+          for (auto i : tr) one_class = one_class && y[i] == y[tr.front()];
+          if (one_class) {
+            for (auto i : te) pred[ci][i] = y[tr.front()];
+            return;
+          }
+          auto m = train(k, tr, y, n_classes, o_.c_grid[ci], o_, false);
+          for (auto i : te) pred[ci][i] = static_cast<std::int32_t>(svm_predict(m.get(), k.row(i)));
+        });
+        for (std::size_t ci = 0; ci < nc; ++ci) {
+          std::size_t correct = 0;
+          for (std::size_t i = 0; i < n; ++i) correct += pred[ci][i] == y[i];
+          const double acc = static_cast<double>(correct) / static_cast<double>(n);
+          grid.push_back({{"C", o_.c_grid[ci]}, {"gamma_scale", g}, {"gamma", g * inv_mean}, {"accuracy", acc}});
+          if (better(acc, o_.c_grid[ci], g, best_acc, C, gscale) || best_acc < 0.0) {
+            best_acc = acc;
+            C = o_.c_grid[ci];
+            gscale = g;
+          }
+        }
+      }
+      info_["cv"] = {{"folds", o_.cv_folds}, {"seed", o_.seed}, {"metric", "accuracy"}, {"grid", grid}};
+      info_["cv_accuracy"] = best_acc;
+    }
+    C_ = C;
+    gamma_scale_ = gscale;
+    gamma_ = gscale * inv_mean;
+
+    std::vector<std::size_t> all(n);
+    for (std::size_t i = 0; i < n; ++i) all[i] = i;
+    std::string text;
+    std::vector<std::int64_t> sv_index;
+    {
+      KernelRows k(dist, n, n, gamma_);
+      if (o_.probability) std::srand(static_cast<unsigned>(o_.seed));
+      auto m = train(k, all, y, n_classes, C_, o_, o_.probability);
+      // Renumber the SVs 1..l so that prediction needs only the SV rows. The
+      // SV node arrays are rows of k, which is discarded right after.
+      for (int s = 0; s < m->l; ++s) {
+        sv_index.push_back(static_cast<std::int64_t>(m->sv_indices[s]) - 1);
+        m->SV[s][0].value = static_cast<double>(s + 1);
+      }
+      TempFile tmp;
+      if (svm_save_model(tmp.path().c_str(), m.get()) != 0) throw Error(tmp.path() + ": libsvm cannot save its model");
+      text = readAll(tmp.path());
+    }
+    std::vector<std::size_t> rows(sv_index.begin(), sv_index.end());
+    adopt(text, selectRows(x, rows), sv_index);
+
+    info_["C"] = C_;
+    info_["gamma_scale"] = gamma_scale_;
+    info_["gamma"] = gamma_;
+    info_["mean_chi2"] = mean_chi2_;
+    info_["n_sv"] = model_->l;
+    Json per = Json::object();
+    for (int c = 0; c < model_->nr_class; ++c) per[std::to_string(model_->label[c])] = model_->nSV[c];
+    info_["n_sv_per_class"] = per;
+    info_["class_weight"] = o_.balanced ? "balanced" : "none";
+  }
+
+  PredictionSet predict(const Matrix& x) const override {
+    if (!model_) throw Error("classifier svm: predict before fit/load");
+    if (x.cols != dim_)
+      throw Error("classifier svm: rows of dimension " + std::to_string(x.cols) + ", the model has dimension " +
+                  std::to_string(dim_));
+    checkValues(x);
+    const std::size_t l = sv_.rows, nr = static_cast<std::size_t>(model_->nr_class);
+    PredictionSet out;
+    out.label.assign(x.rows, -1);
+    out.scores.rows = x.rows;
+    out.scores.cols = static_cast<std::size_t>(n_classes_);
+    out.scores.data.assign(out.scores.rows * out.scores.cols, 0.0f);
+    out.score_kind = o_.probability ? "probability" : "votes";
+    parallelFor(x.rows, [&](std::size_t r) {
+      std::vector<svm_node> node(l + 2);
+      node[0].index = 0;
+      node[0].value = 0.0;
+      const float* xr = x.row(r);
+      for (std::size_t s = 0; s < l; ++s) {
+        node[s + 1].index = static_cast<int>(s + 1);
+        node[s + 1].value = expChi2FromDistance(chi2Distance(xr, sv_.row(s), dim_), gamma_);
+      }
+      node[l + 1].index = -1;
+      node[l + 1].value = 0.0;
+      float* sc = out.scores.row(r);
+      double label;
+      if (o_.probability) {
+        std::vector<double> prob(nr);
+        label = svm_predict_probability(model_.get(), node.data(), prob.data());
+        for (std::size_t c = 0; c < nr; ++c) sc[model_->label[c]] = static_cast<float>(prob[c]);
+      } else {
+        std::vector<double> dec(nr * (nr - 1) / 2 + 1);
+        label = svm_predict_values(model_.get(), node.data(), dec.data());
+        std::size_t p = 0;
+        for (std::size_t i = 0; i < nr; ++i)
+          for (std::size_t j = i + 1; j < nr; ++j, ++p) sc[model_->label[dec[p] > 0 ? i : j]] += 1.0f;
+      }
+      out.label[r] = static_cast<std::int32_t>(label);
+    });
+    return out;
+  }
+
+  void save(H5Group& g) const override {
+    if (!model_) throw Error("classifier svm: save before fit");
+    g.writeString("libsvm_model", text_);
+    g.write("support_vectors", sv_.data, {sv_.rows, sv_.cols});
+    g.write("sv_train_index", sv_index_);
+    std::vector<std::int32_t> labels(model_->label, model_->label + model_->nr_class);
+    g.write("class_index", labels);
+    g.attr("gamma", gamma_);
+    g.attr("gamma_scale", gamma_scale_);
+    g.attr("C", C_);
+    g.attr("mean_chi2", mean_chi2_);
+    g.attr("dim", static_cast<std::int64_t>(dim_));
+    g.attr("n_classes", static_cast<std::int64_t>(n_classes_));
+    g.attr("probability", static_cast<std::int64_t>(o_.probability));
+  }
+
+  void load(const H5Group& g) override {
+    gamma_ = g.attrDouble("gamma");
+    gamma_scale_ = g.attrDouble("gamma_scale");
+    C_ = g.attrDouble("C");
+    mean_chi2_ = g.attrDouble("mean_chi2");
+    dim_ = static_cast<std::size_t>(g.attrInt("dim"));
+    n_classes_ = static_cast<int>(g.attrInt("n_classes"));
+    if ((g.attrInt("probability") != 0) != o_.probability)
+      g.fail("probability", "does not match the classifier parameter probability");
+    std::vector<float> sv;
+    std::vector<hsize_t> dims;
+    g.read("support_vectors", sv, &dims);
+    if (dims.size() != 2 || dims[1] != dim_) g.fail("support_vectors", "shape is not [n_sv, dim]");
+    std::vector<std::int64_t> sv_index;
+    g.read("sv_train_index", sv_index);
+    if (sv_index.size() != dims[0]) g.fail("sv_train_index", "length differs from support_vectors");
+    Matrix m;
+    m.rows = dims[0];
+    m.cols = dims[1];
+    m.data = std::move(sv);
+    try {
+      adopt(g.readString("libsvm_model"), std::move(m), sv_index);
+    } catch (const Error& e) {
+      g.fail("libsvm_model", e.what());
+    }
+    for (int c = 0; c < model_->nr_class; ++c)
+      if (model_->label[c] < 0 || model_->label[c] >= n_classes_) g.fail("libsvm_model", "label outside the class list");
+  }
+
+  Json fitInfo() const override { return info_; }
+
+ private:
+  static bool better(double acc, double c, double g, double best_acc, double best_c, double best_g) {
+    if (acc != best_acc) return acc > best_acc;
+    if (c != best_c) return c < best_c;
+    const double lg = std::abs(std::log(g)), lb = std::abs(std::log(best_g));
+    if (lg != lb) return lg < lb;
+    return g < best_g;
+  }
+
+  static void checkValues(const Matrix& x) {
+    for (std::size_t i = 0; i < x.data.size(); ++i)
+      if (!std::isfinite(x.data[i]) || x.data[i] < 0.0f)
+        throw Error("classifier svm: row " + std::to_string(i / std::max<std::size_t>(x.cols, 1)) +
+                    " has a negative or non-finite value; the chi-square kernel needs histograms >= 0");
+  }
+
+  static void checkTrainingData(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes) {
+    if (x.rows == 0) throw Error("classifier svm: no training rows");
+    if (x.rows != y.size())
+      throw Error("classifier svm: " + std::to_string(x.rows) + " rows but " + std::to_string(y.size()) + " labels");
+    if (x.rows > static_cast<std::size_t>(std::numeric_limits<int>::max() / 2))
+      throw Error("classifier svm: too many training rows for libsvm");
+    std::vector<int> seen(static_cast<std::size_t>(std::max(n_classes, 0)), 0);
+    for (std::size_t i = 0; i < y.size(); ++i) {
+      if (y[i] < 0 || y[i] >= n_classes)
+        throw Error("classifier svm: row " + std::to_string(i) + " has label " + std::to_string(y[i]) +
+                    " outside [0, " + std::to_string(n_classes) + ")");
+      seen[static_cast<std::size_t>(y[i])] = 1;
+    }
+    int present = 0;
+    for (int s : seen) present += s;
+    if (present < 2) throw Error("classifier svm: the training rows hold only one class; need at least 2");
+    checkValues(x);
+  }
+
+  /// Take a libsvm model text whose SVs are numbered 1..n_sv and the SV rows.
+  void adopt(const std::string& text, Matrix sv, const std::vector<std::int64_t>& sv_index) {
+    TempFile tmp;
+    {
+      std::ofstream out(tmp.path(), std::ios::binary);
+      out << text;
+      if (!out) throw Error(tmp.path() + ": cannot write libsvm model");
+    }
+    ModelPtr m(svm_load_model(tmp.path().c_str()));
+    if (!m) throw Error("libsvm cannot parse the model text");
+    if (m->param.svm_type != C_SVC || m->param.kernel_type != PRECOMPUTED)
+      throw Error("not a C-SVC model with a precomputed kernel");
+    if (static_cast<std::size_t>(m->l) != sv.rows)
+      throw Error("libsvm model has " + std::to_string(m->l) + " SVs, " + std::to_string(sv.rows) + " rows stored");
+    for (int s = 0; s < m->l; ++s)
+      if (m->SV[s][0].index != 0 || m->SV[s][0].value != static_cast<double>(s + 1))
+        throw Error("libsvm model SV " + std::to_string(s) + " is not numbered " + std::to_string(s + 1));
+    if (o_.probability && svm_check_probability_model(m.get()) == 0)
+      throw Error("libsvm model has no probability information");
+    model_ = std::move(m);
+    text_ = text;
+    sv_ = std::move(sv);
+    sv_index_ = sv_index;
+  }
+
+  Options o_;
+  int n_classes_ = 0;
+  std::size_t dim_ = 0;
+  double C_ = 0.0, gamma_ = 0.0, gamma_scale_ = 0.0, mean_chi2_ = 0.0;
+  ModelPtr model_;
+  std::string text_;
+  Matrix sv_;
+  std::vector<std::int64_t> sv_index_;
+  Json info_ = Json::object();
+};
+
+}  // namespace
+}  // namespace semloc
+
+SEMLOC_REGISTER(Classifier,
+                {"svm",
+                 "libsvm C-SVC, one-vs-one, precomputed kernel exp(-gamma*chi2); gamma = gamma_scale / mean "
+                 "training chi2; C and gamma_scale by stratified k-fold CV over a grid (ties: smaller C, then "
+                 "gamma_scale nearest 1)",
+                 {{"C", 10.0, "soft-margin C, used when cv_folds=0"},
+                  {"gamma_scale", 1.0, "gamma multiplier (gamma = gamma_scale / mean chi2), used when cv_folds=0"},
+                  {"cv_folds", 5, "folds of the grid search on the training set; 0 = no search"},
+                  {"c_grid", "0.1,1,10,100,1000", "comma-separated C values searched"},
+                  {"gamma_scale_grid", "0.25,0.5,1,2,4", "comma-separated gamma_scale values searched"},
+                  {"class_weight", "none", "none | balanced (C_c = C * n / (n_present_classes * n_c))"},
+                  {"probability", false, "libsvm probability estimates as scores (else one-vs-one votes)"},
+                  {"eps", 0.001, "libsvm stopping tolerance (svm-train -e)"},
+                  {"seed", 1, "seed of the CV folds and of libsvm's probability CV; train/validate --seed sets it"}},
+                 [](const semloc::Params& p) -> std::unique_ptr<semloc::Classifier> {
+                   return std::make_unique<semloc::Svm>(p);
+                 }});

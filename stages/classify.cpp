@@ -1,0 +1,40 @@
+// classify: apply a model artifact to a histograms artifact -> predictions artifact
+#include <filesystem>
+
+#include "semloc/error.hpp"
+#include "semloc/hash.hpp"
+#include "semloc/model.hpp"
+#include "semloc/schema.hpp"
+#include "semloc/stage.hpp"
+
+int main(int argc, char** argv) {
+  semloc::StageCli cli("classify", "Predict the class of every frame of a histograms artifact with a model");
+  std::string model_path, histograms, out;
+  cli.app().add_option("--model", model_path, "model artifact (.h5) from train")->required();
+  cli.app().add_option("--histograms", histograms, "histograms artifact (.h5) of the test sequence")->required();
+  cli.app().add_option("--out", out, "predictions artifact (.h5) to write")->required();
+  cli.threadsOption();
+  return cli.run(argc, argv, [&] {
+    if (!std::filesystem::is_regular_file(model_path)) semloc::fail(model_path, "no such model file");
+    if (!std::filesystem::is_regular_file(histograms)) semloc::fail(histograms, "no such histograms file");
+    const semloc::Model model = semloc::readModel(model_path);
+    const semloc::HistogramSet h = semloc::readHistograms(histograms);
+    semloc::Provenance prov;
+    prov.stage = "classify";
+    prov.params = cli.optionsJson();
+    prov.inputs = semloc::Json::array({semloc::inputRecord(model_path), semloc::inputRecord(histograms)});
+    const auto p = semloc::classifyHistograms(model, model_path, h, histograms, prov);
+    semloc::writePredictions(out, p);
+    std::size_t labelled = 0, correct = 0;
+    for (std::size_t i = 0; i < p.frames.size(); ++i)
+      if (p.frames.label[i] >= 0) {
+        ++labelled;
+        correct += p.frames.label[i] == p.predictions.label[i];
+      }
+    std::string acc = labelled ? ", accuracy " + std::to_string(static_cast<double>(correct) / labelled) + " on " +
+                                     std::to_string(labelled) + " labelled frames"
+                               : "";
+    cli.report("classified " + std::to_string(p.frames.size()) + " frames with " + model.info.classifier + acc);
+    cli.report("wrote " + out);
+  });
+}

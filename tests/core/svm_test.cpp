@@ -1,0 +1,233 @@
+#include <gtest/gtest.h>
+#include <tbb/global_control.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "semloc/error.hpp"
+#include "semloc/kernels.hpp"
+#include "semloc/plugins.hpp"
+#include "semloc/registry.hpp"
+#include "test_support.hpp"
+#include "toy_histograms.hpp"
+
+using namespace semloc;
+using semloc::test::Toy;
+using semloc::test::toyData;
+
+static std::unique_ptr<Classifier> makeSvm(const std::vector<std::string>& overrides) {
+  const auto& info = ClassifierRegistry::instance().get("svm");
+  return info.make(resolveParams(info.params, overrides, "classifier svm"));
+}
+
+static double accuracy(const std::vector<std::int32_t>& a, const std::vector<std::int32_t>& b) {
+  std::size_t c = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) c += a[i] == b[i];
+  return static_cast<double>(c) / static_cast<double>(a.size());
+}
+
+TEST(Svm, SeparableToyDataIsLearnedPerfectly) {
+  auto train = toyData(3, 20, 8, 0.0, 1), test = toyData(3, 15, 8, 0.0, 2);
+  auto svm = makeSvm({});  // default: 5-fold CV over the grid
+  svm->fit(train.x, train.y, 3);
+  auto p = svm->predict(train.x);
+  EXPECT_EQ(p.label, train.y);
+  auto q = svm->predict(test.x);
+  EXPECT_EQ(q.label, test.y);
+  EXPECT_EQ(q.score_kind, "votes");
+  ASSERT_EQ(q.scores.cols, 3u);
+  for (std::size_t r = 0; r < q.scores.rows; ++r) {
+    float sum = 0;
+    for (std::size_t c = 0; c < 3; ++c) sum += q.scores.row(r)[c];
+    EXPECT_EQ(sum, 3.0f);  // 3 pairs, one vote each
+    EXPECT_EQ(q.scores.row(r)[q.label[r]], 2.0f);
+  }
+  const Json info = svm->fitInfo();
+  ASSERT_TRUE(info.contains("cv"));
+  EXPECT_EQ(info["cv"]["grid"].size(), 25u);
+  EXPECT_EQ(info["cv_accuracy"].get<double>(), 1.0);
+  // the chosen point has the best CV accuracy, and C / gamma follow from it
+  double best = 0;
+  for (const auto& g : info["cv"]["grid"]) best = std::max(best, g["accuracy"].get<double>());
+  EXPECT_EQ(info["cv_accuracy"].get<double>(), best);
+  EXPECT_DOUBLE_EQ(info["gamma"].get<double>(),
+                   info["gamma_scale"].get<double>() / info["mean_chi2"].get<double>());
+}
+
+TEST(Svm, ClassesMissingFromTrainingGetNoVotes) {
+  // 4 classes declared, class 1 absent from training
+  auto t = toyData(4, 10, 8, 0.0, 5);
+  Matrix x;
+  x.cols = t.x.cols;
+  std::vector<std::int32_t> y;
+  for (std::size_t i = 0; i < t.x.rows; ++i)
+    if (t.y[i] != 1) {
+      x.data.insert(x.data.end(), t.x.row(i), t.x.row(i) + x.cols);
+      y.push_back(t.y[i]);
+      ++x.rows;
+    }
+  auto svm = makeSvm({"cv_folds=0"});
+  svm->fit(x, y, 4);
+  auto p = svm->predict(t.x);
+  ASSERT_EQ(p.scores.cols, 4u);
+  for (std::size_t r = 0; r < p.scores.rows; ++r) {
+    EXPECT_EQ(p.scores.row(r)[1], 0.0f);
+    EXPECT_NE(p.label[r], 1);
+  }
+}
+
+TEST(Svm, RejectsBadInput) {
+  auto t = toyData(2, 5, 4, 0.0, 1);
+  EXPECT_THROW(makeSvm({"class_weight=some"}), Error);
+  EXPECT_THROW(makeSvm({"c_grid=1,x"}), Error);
+  EXPECT_THROW(makeSvm({"cv_folds=1"}), Error);
+  EXPECT_THROW(makeSvm({"C=0"}), Error);
+  auto svm = makeSvm({"cv_folds=0"});
+  std::vector<std::int32_t> one(t.y.size(), 0);
+  EXPECT_THROW(svm->fit(t.x, one, 2), Error);  // one class only
+  auto neg = t;
+  neg.x.data[3] = -0.1f;
+  EXPECT_THROW(svm->fit(neg.x, neg.y, 2), Error);
+  svm->fit(t.x, t.y, 2);
+  Matrix wrong;
+  wrong.rows = 1;
+  wrong.cols = 5;
+  wrong.data.assign(5, 0.2f);
+  EXPECT_THROW(svm->predict(wrong), Error);
+}
+
+// Write a precomputed kernel in libsvm's text format: "label 0:i 1:K(i,1) ..."
+static void writeKernelFile(const std::string& path, const Matrix& rows, const std::vector<std::int32_t>& y,
+                            const Matrix& train, double gamma, bool training) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  ASSERT_NE(f, nullptr);
+  for (std::size_t i = 0; i < rows.rows; ++i) {
+    std::fprintf(f, "%d 0:%zu", y[i], training ? i + 1 : std::size_t{0});
+    for (std::size_t j = 0; j < train.rows; ++j)
+      std::fprintf(f, " %zu:%.17g", j + 1,
+                   expChi2FromDistance(chi2Distance(rows.row(i), train.row(j), train.cols), gamma));
+    std::fprintf(f, "\n");
+  }
+  std::fclose(f);
+}
+
+static std::vector<std::int32_t> readLabels(const std::string& path, std::vector<std::vector<double>>* probs) {
+  std::ifstream in(path);
+  std::string line;
+  std::vector<std::int32_t> out;
+  while (std::getline(in, line)) {
+    if (line.rfind("labels", 0) == 0) continue;
+    std::istringstream s(line);
+    double l;
+    s >> l;
+    out.push_back(static_cast<std::int32_t>(l));
+    if (probs) {
+      std::vector<double> p;
+      double v;
+      while (s >> v) p.push_back(v);
+      probs->push_back(p);
+    }
+  }
+  return out;
+}
+
+static void agreeWithLibsvmTools(int n_classes, double C, double gamma_scale, const std::string& class_weight,
+                                 bool probability) {
+  semloc::test::TempDir dir("svm-agree");
+  auto train = toyData(n_classes, 30, 10, 0.75, 11), test = toyData(n_classes, 25, 10, 0.75, 12);
+  std::vector<double> weights;
+  if (class_weight == "balanced") {  // unequal classes: keep only 10 rows of class 0
+    Toy kept;
+    kept.x.cols = train.x.cols;
+    int zeros = 0;
+    for (std::size_t i = 0; i < train.x.rows; ++i) {
+      if (train.y[i] == 0 && ++zeros > 10) continue;
+      kept.x.data.insert(kept.x.data.end(), train.x.row(i), train.x.row(i) + train.x.cols);
+      kept.y.push_back(train.y[i]);
+      ++kept.x.rows;
+    }
+    train = kept;
+    for (int k = 0; k < n_classes; ++k)
+      weights.push_back(static_cast<double>(train.x.rows) / (n_classes * (k == 0 ? 10.0 : 30.0)));
+  }
+  std::ostringstream c;
+  c << "C=" << C;
+  std::ostringstream g;
+  g << "gamma_scale=" << gamma_scale;
+  auto svm = makeSvm({"cv_folds=0", c.str(), g.str(), "class_weight=" + class_weight,
+                      std::string("probability=") + (probability ? "true" : "false")});
+  svm->fit(train.x, train.y, n_classes);
+  const auto ours = svm->predict(test.x);
+
+  const double gamma = gamma_scale / meanPairDistance(selfDistances(train.x, Distance::Chi2), train.x.rows);
+  ASSERT_DOUBLE_EQ(svm->fitInfo()["gamma"].get<double>(), gamma);
+  writeKernelFile(dir / "train.txt", train.x, train.y, train.x, gamma, true);
+  writeKernelFile(dir / "test.txt", test.x, test.y, train.x, gamma, false);
+  std::ostringstream cmd;
+  cmd.precision(17);
+  cmd << "/usr/bin/svm-train -q -s 0 -t 4 -c " << C << (probability ? " -b 1" : "");
+  if (class_weight == "balanced") {
+    for (int k = 0; k < n_classes; ++k) cmd << " -w" << k << " " << weights[k];
+  }
+  cmd << " " << (dir / "train.txt") << " " << (dir / "model.txt");
+  auto r = semloc::test::run(cmd.str());
+  ASSERT_EQ(r.exit_code, 0) << cmd.str() << "\n" << r.output;
+  r = semloc::test::run("/usr/bin/svm-predict " + std::string(probability ? "-b 1 " : "") + (dir / "test.txt") +
+                        " " + (dir / "model.txt") + " " + (dir / "pred.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::vector<std::vector<double>> probs;
+  const auto theirs = readLabels(dir / "pred.txt", probability ? &probs : nullptr);
+  ASSERT_EQ(theirs.size(), test.y.size());
+  EXPECT_EQ(ours.label, theirs);
+  const double acc = accuracy(ours.label, test.y);
+  std::cout << n_classes << " classes, C=" << C << ": accuracy " << acc << ", n_sv "
+            << svm->fitInfo()["n_sv"] << "\n";
+  EXPECT_LT(acc, 1.0) << "data should overlap";
+  EXPECT_GT(acc, 1.0 / n_classes + 0.1);
+  // same number of support vectors as libsvm's own model
+  const std::string model = semloc::test::readText(dir / "model.txt");
+  const auto pos = model.find("total_sv ");
+  ASSERT_NE(pos, std::string::npos);
+  EXPECT_EQ(std::stoi(model.substr(pos + 9)), svm->fitInfo()["n_sv"].get<int>());
+  if (probability) {
+    ASSERT_EQ(ours.score_kind, "probability");
+    // svm-predict prints probabilities in libsvm label order: classes appear in training
+    // order 0, 1, 2..., so that is class index order here
+    for (std::size_t i = 0; i < probs.size(); ++i)
+      for (int k = 0; k < n_classes; ++k) EXPECT_NEAR(ours.scores.row(i)[k], probs[i][k], 1e-6);
+  }
+}
+
+TEST(Svm, AgreesWithSvmTrainTwoClasses) { agreeWithLibsvmTools(2, 1.0, 1.0, "none", false); }
+TEST(Svm, AgreesWithSvmTrainThreeClassesOneVsOne) { agreeWithLibsvmTools(3, 10.0, 2.0, "none", false); }
+TEST(Svm, AgreesWithSvmTrainFourClassesBalanced) { agreeWithLibsvmTools(4, 100.0, 0.5, "balanced", false); }
+// libsvm's probability CV uses rand(); svm-train never seeds it (glibc: as srand(1)), semloc does srand(seed=1)
+TEST(Svm, AgreesWithSvmTrainProbabilities) { agreeWithLibsvmTools(3, 1.0, 1.0, "none", true); }
+
+TEST(Svm, IdenticalWithOneAndTwoThreads) {
+  auto train = toyData(3, 25, 12, 0.6, 21), test = toyData(3, 20, 12, 0.6, 22);
+  PredictionSet a, b;
+  Json ia, ib;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    auto svm = makeSvm({"cv_folds=4", "seed=9"});
+    svm->fit(train.x, train.y, 3);
+    a = svm->predict(test.x);
+    ia = svm->fitInfo();
+  }
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+    auto svm = makeSvm({"cv_folds=4", "seed=9"});
+    svm->fit(train.x, train.y, 3);
+    b = svm->predict(test.x);
+    ib = svm->fitInfo();
+  }
+  EXPECT_EQ(a.label, b.label);
+  EXPECT_EQ(a.scores.data, b.scores.data);
+  EXPECT_EQ(ia.dump(), ib.dump());
+  // another seed changes the folds (and so, here, at least one CV accuracy)
+  auto svm = makeSvm({"cv_folds=4", "seed=10"});
+  svm->fit(train.x, train.y, 3);
+  EXPECT_NE(svm->fitInfo()["cv"]["grid"].dump(), ia["cv"]["grid"].dump());
+}
