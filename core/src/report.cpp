@@ -1,0 +1,318 @@
+#include "semloc/report.hpp"
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "semloc/error.hpp"
+#include "semloc/h5io.hpp"
+#include "semloc/svgplot.hpp"
+
+namespace semloc {
+
+namespace {
+
+const char* kUndefinedMd = "\xE2\x80\x93";  // "–" (U+2013)
+
+Json opt(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+std::string fixed(double v, int decimals = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string mdNum(const std::optional<double>& v) { return v ? fixed(*v) : kUndefinedMd; }
+
+std::string mdCell(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (c == '|') out += "\\|";
+    else if (c == '\n' || c == '\r') out += ' ';
+    else out += c;
+  }
+  return out;
+}
+
+std::string runSummary(const Json& run) {
+  if (!run.is_object()) return "";
+  std::string s;
+  for (const char* key : {"detector", "feature", "k", "classifier"}) {
+    if (!run.contains(key)) continue;
+    const Json& v = run.at(key);
+    if (!s.empty()) s += ", ";
+    s += std::string(key) + " = " + (v.is_string() ? v.get<std::string>() : v.dump());
+  }
+  for (const auto& [key, v] : run.items()) {
+    if (key == "detector" || key == "feature" || key == "k" || key == "classifier") continue;
+    if (!s.empty()) s += ", ";
+    s += key + " = " + (v.is_string() ? v.get<std::string>() : v.dump());
+  }
+  return s;
+}
+
+Json definitions() {
+  return {
+      {"confusion", "confusion[r][c] = frames with truth class r predicted as class c (rows = truth, cols = predicted)"},
+      {"confusion_normalized", "confusion[r][c] / support_r; null for rows with no truth frames"},
+      {"accuracy", "correct / n_frames"},
+      {"recall", "true_positive / support; null when support = 0"},
+      {"precision", "true_positive / predicted; null when the class is never predicted"},
+      {"f1", "2 true_positive / (support + predicted) (= 2PR/(P+R), 0 when true_positive = 0); null when support = predicted = 0"},
+      {"balanced_accuracy", "mean recall over classes with support > 0"},
+      {"macro_precision", "mean precision over classes where it is not null"},
+      {"macro_f1", "mean f1 over classes where it is not null (classes in the truth or the predictions)"},
+  };
+}
+
+}  // namespace
+
+Report buildReport(const PredictionArtifact& p, const std::string& path,
+                   const Json& predictions_record, const std::string& title, const Json& run) {
+  const std::size_t n = p.frames.size();
+  if (n == 0) fail(path, "predictions artifact has no frames to score");
+  if (p.classes.size() == 0) fail(path, "predictions artifact has no classes");
+  if (p.predictions.label.size() != n)
+    fail(path, std::to_string(p.predictions.label.size()) + " predicted labels for " +
+                   std::to_string(n) + " frames");
+  std::size_t unlabeled = 0, first_unlabeled = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (p.frames.label[i] < 0) {
+      if (unlabeled == 0) first_unlabeled = i;
+      ++unlabeled;
+    }
+  }
+  if (unlabeled > 0)
+    fail(path, std::to_string(unlabeled) + " of " + std::to_string(n) +
+                   " frames are unlabeled (label -1), first is frame " +
+                   std::to_string(first_unlabeled) + " '" + p.frames.id[first_unlabeled] +
+                   "'; score needs the truth class of every frame");
+  Report r;
+  try {
+    r.metrics = computeMetrics(p.frames.label, p.predictions.label, p.classes.size());
+  } catch (const Error& e) {
+    fail(path, e.what());
+  }
+  r.classes = p.classes;
+  r.run = run.is_null() ? Json(nullptr) : run;
+  if (!title.empty()) {
+    r.title = title;
+  } else if (run.is_object()) {
+    r.title = "Scores: " + runSummary(run);
+  } else {
+    r.title = "Scores: " + std::filesystem::path(path).filename().string();
+  }
+  r.provenance = {
+      {"predictions", predictions_record},
+      {"stage", p.prov.stage},
+      {"version", p.prov.version},
+      {"classifier", p.classifier},
+      {"score_kind", p.predictions.score_kind},
+      {"sequence", p.sequence},
+      {"params", p.prov.params},
+      {"inputs", p.prov.inputs},
+  };
+  return r;
+}
+
+Json reportJson(const Report& r) {
+  const Metrics& m = r.metrics;
+  const std::size_t C = m.n_classes;
+  Json j;
+  j["semloc_report"] = kReportFormat;
+  j["title"] = r.title;
+  j["run"] = r.run;
+  j["n_frames"] = m.n_frames;
+  j["correct"] = m.correct;
+  j["accuracy"] = m.accuracy;
+  j["balanced_accuracy"] = opt(m.balanced_accuracy);
+  j["macro_precision"] = opt(m.macro_precision);
+  j["macro_f1"] = opt(m.macro_f1);
+  j["classes"] = r.classes.code;
+  j["class_names"] = r.classes.name;
+  Json pc = Json::array();
+  for (std::size_t c = 0; c < C; ++c) {
+    const ClassMetrics& k = m.per_class[c];
+    pc.push_back({{"code", r.classes.code[c]},
+                  {"name", c < r.classes.name.size() ? r.classes.name[c] : ""},
+                  {"support", k.support},
+                  {"predicted", k.predicted},
+                  {"true_positive", k.true_positive},
+                  {"precision", opt(k.precision)},
+                  {"recall", opt(k.recall)},
+                  {"f1", opt(k.f1)}});
+  }
+  j["per_class"] = pc;
+  Json counts = Json::array(), norm = Json::array();
+  for (std::size_t t = 0; t < C; ++t) {
+    Json row = Json::array(), nrow = Json::array();
+    for (std::size_t p = 0; p < C; ++p) {
+      row.push_back(m.count(t, p));
+      nrow.push_back(opt(m.normalized(t, p)));
+    }
+    counts.push_back(row);
+    norm.push_back(nrow);
+  }
+  j["confusion"] = counts;
+  j["confusion_normalized"] = norm;
+  j["confusion_axes"] = "rows = truth, cols = predicted, in the order of classes";
+  j["provenance"] = r.provenance;
+  j["definitions"] = definitions();
+  return j;
+}
+
+std::string reportMarkdown(const Report& r) {
+  const Metrics& m = r.metrics;
+  const std::size_t C = m.n_classes;
+  const Json& pv = r.provenance;
+  auto pstr = [&](const char* k) {
+    return pv.contains(k) && pv.at(k).is_string() ? pv.at(k).get<std::string>() : std::string();
+  };
+  std::string s = "# " + mdCell(r.title) + "\n\n";
+  if (pv.contains("predictions") && pv.at("predictions").is_object()) {
+    const Json& rec = pv.at("predictions");
+    s += "- Predictions: `" + rec.value("path", std::string()) + "` (xxh3_64 `" +
+         rec.value("xxh3_64", std::string()) + "`)\n";
+  }
+  s += "- Classifier: " + pstr("classifier");
+  if (!pstr("score_kind").empty()) s += " (scores: " + pstr("score_kind") + ")";
+  s += "; sequence: " + pstr("sequence") + "; frames: " + std::to_string(m.n_frames) + "\n";
+  if (r.run.is_object()) s += "- Run: " + runSummary(r.run) + "\n";
+  s += "\n| Accuracy | Balanced accuracy | Macro F1 | Macro precision |\n|---:|---:|---:|---:|\n";
+  s += "| " + fixed(m.accuracy) + " (" + std::to_string(m.correct) + "/" +
+       std::to_string(m.n_frames) + ") | " + mdNum(m.balanced_accuracy) + " | " +
+       mdNum(m.macro_f1) + " | " + mdNum(m.macro_precision) + " |\n\n";
+
+  s += "| Class | Name | Support | Predicted | Precision | Recall | F1 |\n"
+       "|---|---|---:|---:|---:|---:|---:|\n";
+  for (std::size_t c = 0; c < C; ++c) {
+    const ClassMetrics& k = m.per_class[c];
+    s += "| " + mdCell(r.classes.code[c]) + " | " +
+         mdCell(c < r.classes.name.size() ? r.classes.name[c] : "") + " | " +
+         std::to_string(k.support) + " | " + std::to_string(k.predicted) + " | " +
+         mdNum(k.precision) + " | " + mdNum(k.recall) + " | " + mdNum(k.f1) + " |\n";
+  }
+  s += "| **macro** | | " + std::to_string(m.n_frames) + " | " + std::to_string(m.n_frames) +
+       " | " + mdNum(m.macro_precision) + " | " + mdNum(m.balanced_accuracy) + " | " +
+       mdNum(m.macro_f1) + " |\n\n";
+  s += std::string(kUndefinedMd) +
+       " = undefined (class never predicted, or absent from the truth); left out of the macro "
+       "averages. Macro recall = balanced accuracy.\n\n";
+
+  s += "## Confusion matrix (counts; rows = truth, columns = predicted)\n\n| truth \\ predicted |";
+  for (std::size_t c = 0; c < C; ++c) s += " " + mdCell(r.classes.code[c]) + " |";
+  s += " support |\n|---|";
+  for (std::size_t c = 0; c <= C; ++c) s += "---:|";
+  s += "\n";
+  for (std::size_t t = 0; t < C; ++t) {
+    s += "| " + mdCell(r.classes.code[t]) + " |";
+    for (std::size_t p = 0; p < C; ++p) {
+      const std::string v = std::to_string(m.count(t, p));
+      s += " " + (t == p ? "**" + v + "**" : v) + " |";
+    }
+    s += " " + std::to_string(m.per_class[t].support) + " |\n";
+  }
+  s += "| predicted |";
+  for (std::size_t p = 0; p < C; ++p) s += " " + std::to_string(m.per_class[p].predicted) + " |";
+  s += " " + std::to_string(m.n_frames) + " |\n";
+  return s;
+}
+
+std::string confusionSvg(const Report& r) {
+  const Metrics& m = r.metrics;
+  const std::size_t C = m.n_classes;
+  const double cell = C <= 12 ? 46.0 : std::max(18.0, 552.0 / static_cast<double>(C));
+  const bool small = cell < 34.0;
+  const double left = 78, top = 100, grid = cell * static_cast<double>(C);
+  const double support_w = 64, bar_w = 70, bottom = 46;
+  const std::string footnote =
+      "Cells: frame counts, coloured by the share of the true class's frames (rows sum to 100%).";
+  // rough text widths (average glyph ~0.6 em bold, ~0.55 em regular) so nothing is clipped
+  const double title_w = 0.62 * 16.0 * static_cast<double>(r.title.size()) + 40.0;
+  const double foot_w = left + 0.55 * 10.0 * static_cast<double>(footnote.size()) + 10.0;
+  const double width =
+      std::max({left + grid + support_w + bar_w + 10, 460.0, title_w, foot_w});
+  const double height = top + grid + bottom;
+
+  Svg svg(width, height);
+  svg.title(r.title + " - confusion matrix");
+  svg.text(width / 2, 24, r.title, 16, "middle", "#000000", "bold");
+  std::string sub = "accuracy " + fixed(m.accuracy, 3) + " (" + std::to_string(m.correct) + "/" +
+                    std::to_string(m.n_frames) + ")";
+  if (m.balanced_accuracy) sub += "   balanced accuracy " + fixed(*m.balanced_accuracy, 3);
+  if (m.macro_f1) sub += "   macro F1 " + fixed(*m.macro_f1, 3);
+  svg.text(width / 2, 44, sub, 12, "middle");
+  svg.text(left + grid / 2, 68, "Predicted class", 12, "middle", "#333333", "bold");
+  svg.text(18, top + grid / 2, "True class", 12, "middle", "#333333", "bold", -90);
+
+  for (std::size_t c = 0; c < C; ++c) {
+    const double x = left + cell * (static_cast<double>(c) + 0.5);
+    svg.text(x, top - 8, r.classes.code[c], small ? 9 : 12, "middle");
+    svg.text(left - 8, top + cell * (static_cast<double>(c) + 0.5) + 4, r.classes.code[c],
+             small ? 9 : 12, "end");
+  }
+  svg.beginGroup("cells");
+  for (std::size_t t = 0; t < C; ++t) {
+    for (std::size_t p = 0; p < C; ++p) {
+      const double x = left + cell * static_cast<double>(p);
+      const double y = top + cell * static_cast<double>(t);
+      const auto v = m.normalized(t, p);
+      svg.rect(x, y, cell, cell, v ? heatColour(*v) : "#e6e6e6", "#d0d0d0", 0.5);
+      const std::string tc = v ? heatTextColour(*v) : "#777777";
+      const std::int64_t n = m.count(t, p);
+      if (small) {
+        svg.text(x + cell / 2, y + cell / 2 + 3, std::to_string(n), 8, "middle", tc);
+      } else {
+        svg.text(x + cell / 2, y + cell / 2 + (v ? 0 : 4), std::to_string(n), 12, "middle", tc,
+                 t == p ? "bold" : "normal");
+        if (v) svg.text(x + cell / 2, y + cell / 2 + 13, fixed(100.0 * *v, 0) + "%", 9, "middle", tc);
+      }
+    }
+  }
+  svg.endGroup();
+  for (std::size_t t = 0; t < C; ++t)  // diagonal outline
+    svg.rect(left + cell * static_cast<double>(t), top + cell * static_cast<double>(t), cell, cell,
+             "none", "#333333", 1.2);
+  svg.rect(left, top, grid, grid, "none", "#666666", 1.0);
+
+  // support column
+  const double sx = left + grid + 8;
+  svg.text(sx, top - 8, "frames", small ? 9 : 11, "start", "#333333");
+  for (std::size_t t = 0; t < C; ++t)
+    svg.text(sx, top + cell * (static_cast<double>(t) + 0.5) + 4,
+             std::to_string(m.per_class[t].support), small ? 9 : 11, "start", "#333333");
+
+  // colour bar: share of the row (truth class)
+  const double bx = left + grid + support_w, bh = std::min(grid, 200.0);
+  const int steps = 20;
+  for (int i = 0; i < steps; ++i) {
+    const double v = 1.0 - (i + 0.5) / steps;
+    svg.rect(bx, top + bh * i / steps, 14, bh / steps + 0.3, heatColour(v));
+  }
+  svg.rect(bx, top, 14, bh, "none", "#666666", 0.8);
+  for (double v : {1.0, 0.5, 0.0})
+    svg.text(bx + 18, top + bh * (1.0 - v) + 4, fixed(100.0 * v, 0) + "%", 10, "start");
+  svg.text(bx, top - 8, "row %", 10, "start", "#333333");
+
+  svg.text(left, top + grid + 20, footnote, 10, "start", "#555555");
+  const bool absent_rows = std::any_of(m.per_class.begin(), m.per_class.end(),
+                                       [](const ClassMetrics& k) { return k.support == 0; });
+  if (absent_rows)
+    svg.text(left, top + grid + 34, "Grey rows: class absent from the truth (no share to colour).",
+             10, "start", "#555555");
+  return svg.str();
+}
+
+std::string writeReport(const std::string& dir, const Report& r) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) fail(dir, "cannot create the output folder: " + ec.message());
+  const std::string md = reportMarkdown(r);
+  const std::filesystem::path d(dir);
+  writeFileAtomic((d / "report.json").string(), reportJson(r).dump(2) + "\n");
+  writeFileAtomic((d / "report.md").string(), md);
+  writeFileAtomic((d / "confusion.svg").string(), confusionSvg(r));
+  return md;
+}
+
+}  // namespace semloc

@@ -1,0 +1,194 @@
+// grid-report on hand-made report.json files: CSV rows, Markdown comparison, SVG structure, errors.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "test_support.hpp"
+
+using nlohmann::json;
+using semloc::test::bin;
+using semloc::test::readText;
+using semloc::test::run;
+using semloc::test::TempDir;
+using semloc::test::writeText;
+
+namespace {
+
+std::string xmlProblem(const std::string& s) {
+  std::vector<std::string> stack;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    if (s[i] == '&') {
+      const auto semi = s.find(';', i);
+      if (semi == std::string::npos || semi - i > 6) return "bare & at " + std::to_string(i);
+      i = semi + 1;
+      continue;
+    }
+    if (s[i] != '<') { ++i; continue; }
+    const auto close = s.find('>', i);
+    if (close == std::string::npos) return "unterminated tag";
+    std::string tag = s.substr(i + 1, close - i - 1);
+    if (tag.find('<') != std::string::npos) return "'<' inside a tag at " + std::to_string(i);
+    i = close + 1;
+    if (tag.empty()) return "empty tag";
+    if (tag[0] == '?' || tag[0] == '!') continue;
+    if (tag[0] == '/') {
+      const std::string name = tag.substr(1);
+      if (stack.empty() || stack.back() != name) return "unbalanced </" + name + ">";
+      stack.pop_back();
+      continue;
+    }
+    if (tag.back() == '/') continue;
+    stack.push_back(tag.substr(0, tag.find_first_of(" \t\n")));
+  }
+  if (!stack.empty()) return "unclosed <" + stack.back() + ">";
+  return "";
+}
+
+std::size_t countOf(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
+  return n;
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t b = 0;
+  for (auto e = s.find('\n'); e != std::string::npos; b = e + 1, e = s.find('\n', b))
+    out.push_back(s.substr(b, e - b));
+  if (b < s.size()) out.push_back(s.substr(b));
+  return out;
+}
+
+std::string writeReport(const TempDir& dir, const std::string& name, const json& run, double acc,
+                        double bal) {
+  const std::string path = dir / name;
+  json j = {{"semloc_report", 1}, {"run", run},          {"accuracy", acc},
+            {"balanced_accuracy", bal}, {"macro_f1", nullptr}, {"n_frames", 100}};
+  writeText(path, j.dump(2));
+  return path;
+}
+
+json runInfo(const json& detector, const std::string& feature, int k, const std::string& cls) {
+  return {{"detector", detector}, {"feature", feature}, {"k", k}, {"classifier", cls}};
+}
+
+struct Grid {
+  std::vector<std::string> files;
+};
+
+Grid makeGrid(const TempDir& d) {
+  Grid g;
+  g.files.push_back(writeReport(d, "r1.json", runInfo("harris3d", "shot", 25, "svm"), 0.60, 0.40));
+  g.files.push_back(writeReport(d, "r2.json", runInfo("harris3d", "shot", 50, "svm"), 0.70, 0.50));
+  g.files.push_back(writeReport(d, "r3.json", runInfo("harris3d", "shot", 25, "knn"), 0.65, 0.45));
+  g.files.push_back(writeReport(d, "r4.json", runInfo("harris3d", "shot", 50, "knn"), 0.50, 0.30));
+  g.files.push_back(writeReport(d, "r5.json", runInfo(nullptr, "esf", 0, "svm"), 0.55, 0.35));
+  g.files.push_back(writeReport(d, "r6.json", runInfo("uniform", "fpfh", 25, "svm"), 0.80, 0.60));
+  return g;
+}
+
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& f : v) s += " '" + f + "'";
+  return s;
+}
+
+}  // namespace
+
+TEST(GridReport, CsvMarkdownAndFigure) {
+  TempDir d("grid");
+  const Grid g = makeGrid(d);
+  const std::string out = d / "out";
+  const auto res = run(bin("grid-report") + " --out-dir '" + out + "'" + joined(g.files));
+  ASSERT_EQ(res.exit_code, 0) << res.output;
+
+  const auto csv = lines(readText(out + "/results.csv"));
+  const std::vector<std::string> expect = {
+      "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report",
+      "harris3d,shot,25,svm,0,0.600000,0.400000,,100," + g.files[0],
+      "harris3d,shot,25,knn,0,0.650000,0.450000,,100," + g.files[2],
+      "harris3d,shot,50,svm,0,0.700000,0.500000,,100," + g.files[1],
+      "harris3d,shot,50,knn,0,0.500000,0.300000,,100," + g.files[3],
+      "uniform,fpfh,25,svm,0,0.800000,0.600000,,100," + g.files[5],
+      "none,esf,0,svm,1,0.550000,0.350000,,100," + g.files[4],
+  };
+  EXPECT_EQ(csv, expect);
+
+  const std::string md = readText(out + "/results.md");
+  EXPECT_NE(md.find("| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |"), std::string::npos);
+  EXPECT_NE(md.find("| harris3d | shot | 50 | knn | 0.5000 | 0.3000 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| none | esf | global | svm | 0.5500 | 0.3500 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harris3d | shot | 25 | 0.6000 | 0.6500 | -0.0500 | no |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| harris3d | shot | 50 | 0.7000 | 0.5000 | 0.2000 | yes |"), std::string::npos) << md;
+  EXPECT_NE(md.find("SVM >= kNN in 1 of 2 configurations"), std::string::npos) << md;
+  EXPECT_NE(md.find("Best accuracy: 0.8000 (uniform, fpfh, K = 25, svm)"), std::string::npos) << md;
+
+  const std::string svg = readText(out + "/fig5.svg");
+  EXPECT_EQ(svg.rfind("<svg", 0), 0u);
+  EXPECT_EQ(xmlProblem(svg), "");
+  // rows = detectors, columns = svm, knn
+  for (const char* p : {"panel-harris3d-svm", "panel-harris3d-knn", "panel-uniform-svm", "panel-uniform-knn"})
+    EXPECT_NE(svg.find(std::string("<g id=\"") + p + "\">"), std::string::npos) << p;
+  EXPECT_LT(svg.find("panel-harris3d-svm"), svg.find("panel-harris3d-knn"));
+  EXPECT_EQ(countOf(svg, "<g id=\"panel-"), 4u);
+  // ESF (svm) as a dashed line in both svm panels and in the legend
+  EXPECT_EQ(countOf(svg, "stroke-dasharray"), 3u);
+  EXPECT_NE(svg.find(">esf (global)</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">no results</text>"), std::string::npos);  // uniform x knn
+  EXPECT_NE(svg.find(">SVM classifier</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">Keypoint detection = harris3d</text>"), std::string::npos);
+  // two lines (harris3d svm + knn) with 2 points; uniform fpfh has 1 point, no line
+  EXPECT_EQ(countOf(svg, "<polyline"), 2u);
+  // ticks for both K values
+  EXPECT_NE(svg.find(">25</text>"), std::string::npos);
+  EXPECT_NE(svg.find(">50</text>"), std::string::npos);
+}
+
+TEST(GridReport, InputOrderAndListFileDoNotMatter) {
+  TempDir d("grid_order");
+  const Grid g = makeGrid(d);
+  const std::string a = d / "a", b = d / "b";
+  ASSERT_EQ(run(bin("grid-report") + " --out-dir '" + a + "'" + joined(g.files)).exit_code, 0);
+  std::string list = "# reports\n\n";
+  for (auto it = g.files.rbegin(); it != g.files.rend(); ++it) list += *it + "\n";
+  writeText(d / "list.txt", list);
+  const auto res = run(bin("grid-report") + " --out-dir '" + b + "' --reports-from '" + (d / "list.txt") + "'");
+  ASSERT_EQ(res.exit_code, 0) << res.output;
+  for (const char* f : {"/results.csv", "/results.md", "/fig5.svg"})
+    EXPECT_TRUE(semloc::test::sameBytes(a + f, b + f)) << f;
+}
+
+TEST(GridReport, Errors) {
+  TempDir d("grid_err");
+  const std::string out = d / "out";
+  const std::string ok = writeReport(d, "ok.json", runInfo("narf", "shot", 25, "svm"), 0.5, 0.5);
+  {  // no run object
+    const std::string p = d / "norun.json";
+    writeText(p, R"({"accuracy": 0.5})");
+    const auto res = run(bin("grid-report") + " --out-dir '" + out + "' '" + ok + "' '" + p + "'");
+    EXPECT_NE(res.exit_code, 0);
+    EXPECT_NE(res.output.find("norun.json"), std::string::npos) << res.output;
+  }
+  {  // the same run twice
+    const std::string p = writeReport(d, "dup.json", runInfo("narf", "shot", 25, "svm"), 0.6, 0.6);
+    const auto res = run(bin("grid-report") + " --out-dir '" + out + "' '" + ok + "' '" + p + "'");
+    EXPECT_NE(res.exit_code, 0);
+    EXPECT_NE(res.output.find("same run"), std::string::npos) << res.output;
+  }
+  {  // not JSON
+    const std::string p = d / "bad.json";
+    writeText(p, "{not json");
+    const auto res = run(bin("grid-report") + " --out-dir '" + out + "' '" + p + "'");
+    EXPECT_NE(res.exit_code, 0);
+    EXPECT_NE(res.output.find("bad.json"), std::string::npos) << res.output;
+  }
+  {  // missing file, and nothing at all
+    const auto res = run(bin("grid-report") + " --out-dir '" + out + "' '" + (d / "gone.json") + "'");
+    EXPECT_NE(res.exit_code, 0);
+    EXPECT_NE(res.output.find("gone.json"), std::string::npos) << res.output;
+    EXPECT_NE(run(bin("grid-report") + " --out-dir '" + out + "'").exit_code, 0);
+  }
+  EXPECT_FALSE(std::filesystem::exists(out + "/results.csv"));
+}

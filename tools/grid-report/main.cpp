@@ -1,0 +1,437 @@
+// grid-report: the whole detector x feature x K x classifier grid in one place.
+//
+//   grid-report --out-dir DIR [--reports-from LIST] [--title T] report.json...
+//
+// Reads score's report.json files (each must carry "run": {detector, feature,
+// k, classifier}) and writes
+//   DIR/results.csv  detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report
+//   DIR/results.md   the same table + SVM vs kNN comparison per (detector, feature, K)
+//   DIR/fig5.svg     accuracy against K, one line per feature, one panel per
+//                    detector (rows) x classifier (columns: svm, knn, others);
+//                    global descriptors (k = 0 or feature "esf") as dashed
+//                    horizontal lines in every panel of their classifier.
+// Rows are sorted (detector, feature, k, classifier with svm before knn), so the
+// output does not depend on the order of the inputs.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <optional>
+#include <set>
+#include <sstream>
+
+#include "semloc/error.hpp"
+#include "semloc/h5io.hpp"
+#include "semloc/params.hpp"
+#include "semloc/stage.hpp"
+#include "semloc/svgplot.hpp"
+
+namespace {
+
+using semloc::Error;
+using semloc::Json;
+using semloc::fail;
+
+struct Entry {
+  std::string file, detector, feature, classifier;
+  long long k = 0;
+  bool global = false;
+  double accuracy = 0.0;
+  std::optional<double> balanced, macro_f1;
+  long long n_frames = 0;
+};
+
+int classifierRank(const std::string& c) {
+  if (c == "svm") return 0;
+  if (c == "knn") return 1;
+  return 2;
+}
+
+bool classifierLess(const std::string& a, const std::string& b) {
+  const int ra = classifierRank(a), rb = classifierRank(b);
+  return ra != rb ? ra < rb : a < b;
+}
+
+std::string lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+std::string classifierTitle(const std::string& c) {
+  if (c == "svm") return "SVM classifier";
+  if (c == "knn") return "k-NN classifier";
+  return c + " classifier";
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::optional<double> optNumber(const Json& j, const char* key, const std::string& file) {
+  if (!j.contains(key) || j.at(key).is_null()) return std::nullopt;
+  if (!j.at(key).is_number()) fail(file, std::string("\"") + key + "\" is not a number");
+  return j.at(key).get<double>();
+}
+
+Entry readEntry(const std::string& file) {
+  Json j;
+  try {
+    j = Json::parse(readFile(file));
+  } catch (const Json::exception& e) {
+    fail(file, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object()) fail(file, "not a score report (not a JSON object)");
+  if (!j.contains("run") || !j.at("run").is_object())
+    fail(file, "has no \"run\" object {detector, feature, k, classifier} (pass score --run-info)");
+  const Json& run = j.at("run");
+  Entry e;
+  e.file = file;
+  auto str = [&](const char* key, bool required) -> std::string {
+    if (!run.contains(key) || run.at(key).is_null()) {
+      if (required) fail(file, std::string("run.") + key + " is missing");
+      return "";
+    }
+    if (!run.at(key).is_string()) fail(file, std::string("run.") + key + " is not a string");
+    return run.at(key).get<std::string>();
+  };
+  e.feature = str("feature", true);
+  e.classifier = str("classifier", true);
+  e.detector = str("detector", false);
+  if (run.contains("k") && !run.at("k").is_null()) {
+    const Json& k = run.at("k");
+    if (k.is_number_integer()) {
+      e.k = k.get<long long>();
+    } else if (k.is_string()) {
+      try {
+        std::size_t used = 0;
+        e.k = std::stoll(k.get<std::string>(), &used);
+        if (used != k.get<std::string>().size()) throw std::invalid_argument("trailing");
+      } catch (const std::exception&) {
+        fail(file, "run.k is not an integer: " + k.dump());
+      }
+    } else {
+      fail(file, "run.k is not an integer: " + k.dump());
+    }
+    if (e.k < 0) fail(file, "run.k is negative");
+  }
+  e.global = e.k == 0 || lower(e.feature) == "esf";
+  if (e.detector.empty()) {
+    if (!e.global) fail(file, "run.detector is missing (only global descriptors go without one)");
+    e.detector = "none";
+  }
+  const auto acc = optNumber(j, "accuracy", file);
+  if (!acc) fail(file, "has no \"accuracy\"");
+  if (*acc < 0.0 || *acc > 1.0) fail(file, "accuracy outside [0, 1]");
+  e.accuracy = *acc;
+  e.balanced = optNumber(j, "balanced_accuracy", file);
+  e.macro_f1 = optNumber(j, "macro_f1", file);
+  if (j.contains("n_frames") && j.at("n_frames").is_number_integer())
+    e.n_frames = j.at("n_frames").get<long long>();
+  return e;
+}
+
+bool entryLess(const Entry& a, const Entry& b) {
+  if (a.global != b.global) return !a.global;  // local results first
+  if (a.detector != b.detector) return a.detector < b.detector;
+  if (a.feature != b.feature) return a.feature < b.feature;
+  if (a.k != b.k) return a.k < b.k;
+  return classifierLess(a.classifier, b.classifier);
+}
+
+std::string fixed(double v, int d = 4) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", d, v);
+  return buf;
+}
+
+const char* kDash = "\xE2\x80\x93";  // "–"
+
+std::string csvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"') out += '"';
+    out += c;
+  }
+  return out + "\"";
+}
+
+std::string mdCell(const std::string& s) {
+  std::string out;
+  for (char c : s) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string kText(const Entry& e) { return e.global ? "global" : std::to_string(e.k); }
+
+std::string resultsCsv(const std::vector<Entry>& es) {
+  std::string s = "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report\n";
+  for (const auto& e : es) {
+    s += csvField(e.detector) + "," + csvField(e.feature) + "," + std::to_string(e.k) + "," +
+         csvField(e.classifier) + "," + (e.global ? "1" : "0") + "," + fixed(e.accuracy, 6) + "," +
+         (e.balanced ? fixed(*e.balanced, 6) : "") + "," + (e.macro_f1 ? fixed(*e.macro_f1, 6) : "") +
+         "," + std::to_string(e.n_frames) + "," + csvField(e.file) + "\n";
+  }
+  return s;
+}
+
+std::string resultsMd(const std::vector<Entry>& es, const std::string& title) {
+  std::string s = "# " + mdCell(title) + "\n\n" + std::to_string(es.size()) +
+                  " runs. K = dictionary size (\"global\": a global descriptor, no dictionary).\n\n";
+  s += "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |\n"
+       "|---|---|---:|---|---:|---:|\n";
+  for (const auto& e : es)
+    s += "| " + mdCell(e.detector) + " | " + mdCell(e.feature) + " | " + kText(e) + " | " +
+         mdCell(e.classifier) + " | " + fixed(e.accuracy) + " | " +
+         (e.balanced ? fixed(*e.balanced) : kDash) + " |\n";
+
+  const auto best = std::max_element(es.begin(), es.end(), [](const Entry& a, const Entry& b) {
+    return a.accuracy < b.accuracy;
+  });
+  s += "\nBest accuracy: " + fixed(best->accuracy) + " (" + best->detector + ", " + best->feature +
+       ", K = " + kText(*best) + ", " + best->classifier + ")\n";
+
+  // SVM vs kNN per (detector, feature, K)
+  struct Pair { std::optional<double> svm, knn; bool global = false; };
+  std::map<std::tuple<bool, std::string, std::string, long long>, Pair> pairs;
+  for (const auto& e : es) {
+    if (e.classifier != "svm" && e.classifier != "knn") continue;
+    auto& p = pairs[{e.global, e.detector, e.feature, e.k}];
+    p.global = e.global;
+    (e.classifier == "svm" ? p.svm : p.knn) = e.accuracy;
+  }
+  s += "\n## SVM vs kNN\n\n";
+  if (pairs.empty()) {
+    s += "No svm or knn results.\n";
+    return s;
+  }
+  s += "| Detector | Feature | K | SVM accuracy | kNN accuracy | SVM - kNN | SVM >= kNN |\n"
+       "|---|---|---:|---:|---:|---:|---|\n";
+  int both = 0, svm_wins = 0;
+  for (const auto& [key, p] : pairs) {
+    const auto& [global, det, feat, k] = key;
+    s += "| " + mdCell(det) + " | " + mdCell(feat) + " | " + (global ? "global" : std::to_string(k)) +
+         " | " + (p.svm ? fixed(*p.svm) : kDash) + " | " + (p.knn ? fixed(*p.knn) : kDash) + " | ";
+    if (p.svm && p.knn) {
+      ++both;
+      const bool yes = *p.svm >= *p.knn;
+      svm_wins += yes;
+      s += fixed(*p.svm - *p.knn) + " | " + (yes ? "yes" : "no") + " |\n";
+    } else {
+      s += std::string(kDash) + " | " + kDash + " (" + (p.svm ? "no knn run" : "no svm run") + ") |\n";
+    }
+  }
+  s += "\nSVM >= kNN in " + std::to_string(svm_wins) + " of " + std::to_string(both) +
+       " configurations that have both classifiers.\n";
+  return s;
+}
+
+// ------------------------------------------------------------------ figure
+std::string fig5(const std::vector<Entry>& es, const std::string& title) {
+  std::set<std::string> det_set, feat_set;
+  std::set<long long> k_set;
+  std::vector<std::string> classifiers;
+  for (const auto& e : es) {
+    if (std::find(classifiers.begin(), classifiers.end(), e.classifier) == classifiers.end())
+      classifiers.push_back(e.classifier);
+    if (e.global) continue;
+    det_set.insert(e.detector);
+    feat_set.insert(e.feature);
+    k_set.insert(e.k);
+  }
+  std::sort(classifiers.begin(), classifiers.end(), classifierLess);
+  std::vector<std::string> detectors(det_set.begin(), det_set.end());
+  const std::vector<std::string> features(feat_set.begin(), feat_set.end());
+  const std::vector<long long> ks(k_set.begin(), k_set.end());
+  const bool no_local = detectors.empty();
+  if (no_local) detectors.push_back("");
+
+  // global reference lines, keyed by a label: the feature, plus the detector if it varies
+  std::map<std::string, std::set<std::string>> global_dets;
+  for (const auto& e : es)
+    if (e.global) global_dets[e.feature].insert(e.detector);
+  auto globalLabel = [&](const Entry& e) {
+    return global_dets[e.feature].size() > 1 ? e.feature + " (" + e.detector + ")" : e.feature;
+  };
+  std::set<std::string> glabel_set;
+  for (const auto& e : es)
+    if (e.global) glabel_set.insert(globalLabel(e));
+  const std::vector<std::string> glabels(glabel_set.begin(), glabel_set.end());
+  auto globalIndex = [&](const std::string& l) {
+    return static_cast<std::size_t>(std::find(glabels.begin(), glabels.end(), l) - glabels.begin());
+  };
+  const std::size_t nf = features.size();
+  // reference lines: dark grey first, then palette colours after the features'
+  auto globalColour = [&](std::size_t gi) {
+    return gi == 0 ? std::string("#444444") : semloc::paletteColour(nf + gi - 1);
+  };
+  auto globalDash = [](std::size_t gi) {
+    return std::string(gi % 2 ? "stroke-dasharray=\"2 3\"" : "stroke-dasharray=\"7 4\"");
+  };
+
+  // shared y range
+  double lo = 1.0, hi = 0.0;
+  for (const auto& e : es) {
+    lo = std::min(lo, e.accuracy);
+    hi = std::max(hi, e.accuracy);
+  }
+  // a little room so that points do not sit on the frame
+  lo = std::max(0.0, std::floor((lo - 0.01) * 10.0) / 10.0);
+  hi = std::min(1.0, std::ceil((hi + 0.01) * 10.0) / 10.0);
+  if (hi - lo < 0.2) {
+    if (hi < 1.0) hi = std::min(1.0, lo + 0.2);
+    if (hi - lo < 0.2) lo = std::max(0.0, hi - 0.2);
+  }
+  const double ystep = hi - lo > 0.45 ? 0.1 : 0.05;
+
+  const double pw = 300, ph = 190;                       // plot area
+  const double ml = 54, mr = 44, mt = 30, mb = 46;       // inside a panel: row label on top
+  const double cw = ml + pw + mr, chh = mt + ph + mb;    // panel cell size
+  const double ox = 20, oy = 64;                         // grid origin
+  const std::size_t ncols = std::max<std::size_t>(1, classifiers.size());
+  const double width = ox * 2 + cw * static_cast<double>(ncols);
+  const std::size_t n_legend = nf + glabels.size();
+  const std::size_t per_line = std::max<std::size_t>(1, static_cast<std::size_t>((width - 40) / 170));
+  const double legend_h = 30 + 20.0 * static_cast<double>((n_legend + per_line - 1) / per_line);
+  const double height = oy + chh * static_cast<double>(detectors.size()) + legend_h;
+
+  semloc::Svg svg(width, height);
+  svg.title(title);
+  svg.text(width / 2, 26, title, 16, "middle", "#000000", "bold");
+  for (std::size_t c = 0; c < classifiers.size(); ++c)
+    svg.text(ox + cw * static_cast<double>(c) + ml + pw / 2, 52, classifierTitle(classifiers[c]), 13,
+             "middle", "#000000", "bold");
+
+  for (std::size_t r = 0; r < detectors.size(); ++r) {
+    const double py = oy + chh * static_cast<double>(r);
+    svg.text(width / 2, py + 16,
+             no_local ? "Global descriptors" : "Keypoint detection = " + detectors[r], 13, "middle",
+             "#333333", "bold");
+    for (std::size_t c = 0; c < classifiers.size(); ++c) {
+      const std::string& cls = classifiers[c];
+      const double x0 = ox + cw * static_cast<double>(c) + ml, y0 = py + mt;
+      auto X = [&](std::size_t i) { return x0 + pw * (static_cast<double>(i) + 0.5) / static_cast<double>(ks.size()); };
+      auto Y = [&](double v) { return y0 + ph * (hi - v) / (hi - lo); };
+      svg.beginGroup("panel-" + (no_local ? std::string("global") : detectors[r]) + "-" + cls);
+      svg.rect(x0, y0, pw, ph, "#ffffff", "#444444", 1.0);
+      for (double v = lo; v <= hi + 1e-9; v += ystep) {
+        svg.line(x0, Y(v), x0 + pw, Y(v), "#e3e3e3", 0.8);
+        svg.line(x0 - 4, Y(v), x0, Y(v), "#444444", 1.0);
+        svg.text(x0 - 7, Y(v) + 4, semloc::fmtNum(v, 2), 10, "end", "#333333");
+      }
+      for (std::size_t i = 0; i < ks.size(); ++i) {
+        svg.line(X(i), y0 + ph, X(i), y0 + ph + 4, "#444444", 1.0);
+        svg.text(X(i), y0 + ph + 16, std::to_string(ks[i]), 10, "middle", "#333333");
+      }
+      svg.text(x0 + pw / 2, y0 + ph + 32, "dictionary size K", 11, "middle", "#333333");
+      svg.text(x0 - 40, y0 + ph / 2, "accuracy", 11, "middle", "#333333", "normal", -90);
+      svg.rect(x0, y0, pw, ph, "none", "#444444", 1.0);
+
+      bool any = false;
+      for (const auto& e : es) {  // global reference lines
+        if (!e.global || e.classifier != cls) continue;
+        any = true;
+        const std::string label = globalLabel(e);
+        const std::size_t gi = globalIndex(label);
+        svg.line(x0, Y(e.accuracy), x0 + pw, Y(e.accuracy), globalColour(gi), 1.6, globalDash(gi));
+        // value label in the right margin, outside the data
+        svg.text(x0 + pw + 4, Y(e.accuracy) - 1, label, 9, "start", globalColour(gi));
+        svg.text(x0 + pw + 4, Y(e.accuracy) + 9, fixed(e.accuracy, 3), 9, "start", globalColour(gi));
+      }
+      for (std::size_t f = 0; f < nf; ++f) {
+        std::vector<std::pair<double, double>> pts;
+        for (std::size_t i = 0; i < ks.size(); ++i)
+          for (const auto& e : es)
+            if (!e.global && e.classifier == cls && e.detector == detectors[r] &&
+                e.feature == features[f] && e.k == ks[i])
+              pts.emplace_back(X(i), Y(e.accuracy));
+        if (pts.empty()) continue;
+        any = true;
+        svg.polyline(pts, semloc::paletteColour(f), 1.8);
+        for (const auto& [x, y] : pts)
+          svg.marker(semloc::paletteMarker(f), x, y, 8, semloc::paletteColour(f));
+      }
+      if (!any) svg.text(x0 + pw / 2, y0 + ph / 2, "no results", 12, "middle", "#999999");
+      svg.endGroup();
+    }
+  }
+
+  // legend
+  const double ly = oy + chh * static_cast<double>(detectors.size()) + 10;
+  svg.rect(ox, ly, width - 2 * ox, legend_h - 16, "#fafafa", "#cccccc", 0.8);
+  for (std::size_t i = 0; i < n_legend; ++i) {
+    const double lx = ox + 14 + 170.0 * static_cast<double>(i % per_line);
+    const double yy = ly + 20 + 20.0 * static_cast<double>(i / per_line);
+    if (i < nf) {
+      svg.line(lx, yy, lx + 30, yy, semloc::paletteColour(i), 1.8);
+      svg.marker(semloc::paletteMarker(i), lx + 15, yy, 8, semloc::paletteColour(i));
+      svg.text(lx + 38, yy + 4, features[i], 12);
+    } else {
+      const std::size_t gi = i - nf;
+      svg.line(lx, yy, lx + 30, yy, globalColour(gi), 1.6, globalDash(gi));
+      svg.text(lx + 38, yy + 4, glabels[gi] + " (global)", 12);
+    }
+  }
+  return svg.str();
+}
+
+std::vector<std::string> readList(const std::string& path) {
+  std::vector<std::string> out;
+  std::istringstream in(readFile(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos || line[b] == '#') continue;
+    const auto e = line.find_last_not_of(" \t\r");
+    out.push_back(line.substr(b, e - b + 1));
+  }
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  semloc::StageCli cli("grid-report",
+                       "Collect score reports (report.json with a \"run\" object) into "
+                       "results.csv, results.md and fig5.svg");
+  std::string out_dir, list, title = "Semantic localization: accuracy against dictionary size";
+  std::vector<std::string> reports;
+  cli.app().add_option("--out-dir", out_dir, "folder for results.csv, results.md, fig5.svg")->required();
+  cli.app().add_option("--reports-from", list,
+                       "text file with one report.json path per line (blank lines and # comments skipped)");
+  cli.app().add_option("--title", title, "title of results.md and fig5.svg")->capture_default_str();
+  cli.app().add_option("reports", reports, "report.json files written by score");
+  return cli.run(argc, argv, [&] {
+    std::vector<std::string> files = reports;
+    if (!list.empty()) {
+      const auto more = readList(list);
+      files.insert(files.end(), more.begin(), more.end());
+    }
+    if (files.empty()) throw Error("grid-report: no report files (give paths or --reports-from)");
+    std::vector<Entry> es;
+    for (const auto& f : files) es.push_back(readEntry(f));
+    std::sort(es.begin(), es.end(), entryLess);
+    for (std::size_t i = 1; i < es.size(); ++i) {
+      const Entry &a = es[i - 1], &b = es[i];
+      if (a.global == b.global && a.detector == b.detector && a.feature == b.feature && a.k == b.k &&
+          a.classifier == b.classifier)
+        fail(b.file, "same run (" + b.detector + ", " + b.feature + ", k = " + std::to_string(b.k) +
+                         ", " + b.classifier + ") as " + a.file);
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(out_dir, ec);
+    if (ec) fail(out_dir, "cannot create the output folder: " + ec.message());
+    const std::filesystem::path d(out_dir);
+    semloc::writeFileAtomic((d / "results.csv").string(), resultsCsv(es));
+    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(es, title));
+    semloc::writeFileAtomic((d / "fig5.svg").string(), fig5(es, title));
+    cli.report("wrote " + (d / "results.csv").string() + ", " + (d / "results.md").string() + ", " +
+               (d / "fig5.svg").string() + " from " + std::to_string(es.size()) + " reports");
+  });
+}
