@@ -1,0 +1,161 @@
+// The real Makefile.pipeline and the real executables on a tiny synthetic
+// building: accuracy above chance, staleness, determinism across thread
+// counts, h5dump reads every artifact.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <map>
+#include <regex>
+#include <set>
+#include <thread>
+
+#include "test_support.hpp"
+
+using namespace semloc::test;
+
+namespace {
+
+const char* kDemo = "--width 96 --height 72 --frames 60 --seed 3";
+
+std::string makeCmd(const TempDir& d, const std::string& args) {
+  return "cd " + d.path().string() + " && make -f " + sourceDir() + "/Makefile.pipeline BUILD=" +
+         fs::path(SEMLOC_BIN_DIR).parent_path().string() + " SEMLOC_BUILD=0 WORK=work DEMO_OPTS='" + kDemo +
+         "' " + args;
+}
+
+/// Stage executables a `make -n` would run, in order.
+std::vector<std::string> plannedStages(const TempDir& d, const std::string& args) {
+  auto r = run(makeCmd(d, "-n " + args));
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  std::vector<std::string> out;
+  std::regex re("/bin/([a-z-]+) ");
+  for (std::sregex_iterator it(r.output.begin(), r.output.end(), re), end; it != end; ++it)
+    out.push_back((*it)[1]);
+  return out;
+}
+
+std::map<std::string, fs::file_time_type> mtimes(const fs::path& root) {
+  std::map<std::string, fs::file_time_type> m;
+  for (const auto& e : fs::recursive_directory_iterator(root))
+    if (e.is_regular_file() && e.path().extension() == ".h5")
+      m[fs::relative(e.path(), root).string()] = e.last_write_time();
+  return m;
+}
+
+const std::string kReport = "work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/report.json";
+
+class Pipeline : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new TempDir("pipeline");
+    auto r = run(makeCmd(*dir_, "THREADS=2"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  static void TearDownTestSuite() { delete dir_; }
+  static TempDir* dir_;
+};
+TempDir* Pipeline::dir_ = nullptr;
+
+}  // namespace
+
+TEST_F(Pipeline, FullRunScoresClearlyAboveChance) {
+  auto report = nlohmann::json::parse(readText(*dir_ / kReport));
+  std::size_t classes = report["classes"].size();
+  ASSERT_EQ(classes, 10u);
+  // majority-class rate of the test sequence
+  std::uint64_t n = report["n_frames"], majority = 0;
+  for (const auto& c : report["per_class"]) majority = std::max<std::uint64_t>(majority, c["support"]);
+  double acc = report["accuracy"], bal = report["balanced_accuracy"];
+  std::cout << "accuracy " << acc << ", balanced " << bal << ", majority rate " << double(majority) / n << "\n";
+  EXPECT_GT(acc, 2.5 / classes) << "accuracy not clearly above chance";
+  EXPECT_GT(bal, 1.5 / classes) << "balanced accuracy not above chance";
+  EXPECT_TRUE(fs::exists(*dir_ / "work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/report.md"));
+  EXPECT_TRUE(fs::exists(*dir_ / "work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/confusion.svg"));
+}
+
+TEST_F(Pipeline, UpToDateRunPlansNothing) {
+  EXPECT_TRUE(plannedStages(*dir_, "").empty());
+  EXPECT_EQ(run(makeCmd(*dir_, "-q work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/report.json")).exit_code, 0);
+}
+
+TEST_F(Pipeline, NewDictSizeRerunsClusterToScoreOnly) {
+  auto planned = plannedStages(*dir_, "DICT=20");
+  std::set<std::string> kinds(planned.begin(), planned.end());
+  EXPECT_EQ(kinds, (std::set<std::string>{"cluster", "encode", "train", "classify", "score"}));
+  auto before = mtimes(*dir_ / "work/runs");
+  auto r = run(makeCmd(*dir_, "DICT=20"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto after = mtimes(*dir_ / "work/runs");
+  for (const auto& [path, t] : before) EXPECT_EQ(after.at(path), t) << path << " was rewritten";
+  EXPECT_TRUE(fs::exists(*dir_ / "work/runs/demo/us/fpfh/dict-train-k20/svm/report-test/report.json"));
+  EXPECT_TRUE(fs::exists(*dir_ / kReport)) << "DICT=50 result must be kept";
+  EXPECT_TRUE(plannedStages(*dir_, "DICT=20").empty());
+  EXPECT_TRUE(plannedStages(*dir_, "").empty());
+}
+
+TEST_F(Pipeline, ChangedOptionsRerunOnlyWhatDependsOnThem) {
+  // a describe option: describe and everything after it, not detect
+  auto planned = plannedStages(*dir_, "DESCRIBE_OPTS='--param radius=0.06'");
+  std::set<std::string> kinds(planned.begin(), planned.end());
+  EXPECT_EQ(kinds, (std::set<std::string>{"describe", "cluster", "encode", "train", "classify", "score"}));
+  // back to the defaults: the stamp is rewritten, so describe is stale again
+  // until rerun; a classifier option reruns train.. only
+  ASSERT_EQ(run(makeCmd(*dir_, "")).exit_code, 0);
+  planned = plannedStages(*dir_, "TRAIN_OPTS_svm='--param cv_folds=3'");
+  kinds = std::set<std::string>(planned.begin(), planned.end());
+  EXPECT_EQ(kinds, (std::set<std::string>{"train", "classify", "score"}));
+  ASSERT_EQ(run(makeCmd(*dir_, "")).exit_code, 0);
+  EXPECT_TRUE(plannedStages(*dir_, "").empty());
+}
+
+TEST_F(Pipeline, TouchingOneTestCloudRerunsOnlyItsSequence) {
+  std::this_thread::sleep_for(std::chrono::milliseconds(1100));
+  fs::last_write_time(*dir_ / "work/demo/test/0003.pcd", fs::file_time_type::clock::now());
+  auto planned = plannedStages(*dir_, "");
+  std::multiset<std::string> kinds(planned.begin(), planned.end());
+  EXPECT_EQ(kinds.count("detect"), 1u);
+  EXPECT_EQ(kinds.count("describe"), 1u);
+  EXPECT_EQ(kinds.count("encode"), 1u);
+  EXPECT_EQ(kinds.count("cluster"), 0u) << "the dictionary depends on the training sequence only";
+  EXPECT_EQ(kinds.count("train"), 0u);
+  EXPECT_EQ(kinds.count("classify"), 1u);
+  EXPECT_EQ(kinds.count("score"), 1u);
+  auto r = run(makeCmd(*dir_, "-n"));
+  EXPECT_NE(r.output.find("--sequence test"), std::string::npos);
+  EXPECT_EQ(r.output.find("--sequence train"), std::string::npos);
+  ASSERT_EQ(run(makeCmd(*dir_, "")).exit_code, 0);
+  EXPECT_TRUE(plannedStages(*dir_, "").empty());
+}
+
+TEST_F(Pipeline, H5dumpReadsEveryArtifact) {
+  int count = 0;
+  for (const auto& e : fs::recursive_directory_iterator(*dir_ / "work/runs")) {
+    if (e.path().extension() != ".h5") continue;
+    auto r = run("h5dump -H " + e.path().string() + " > /dev/null");
+    EXPECT_EQ(r.exit_code, 0) << e.path() << "\n" << r.output;
+    ++count;
+  }
+  // keypoints x2, descriptors x2, dictionary, histograms x2, model, predictions
+  EXPECT_GE(count, 9);
+  auto r = run("h5dump -a /semloc_artifact " + (*dir_ / "work/runs/demo/us/keypoints-train.h5"));
+  EXPECT_NE(r.output.find("\"keypoints\""), std::string::npos) << r.output;
+}
+
+TEST(PipelineDeterminism, SameBytesWithOneAndTwoThreads) {
+  TempDir a("det1"), b("det2");
+  auto ra = run(makeCmd(a, "THREADS=1"));
+  ASSERT_EQ(ra.exit_code, 0) << ra.output;
+  auto rb = run(makeCmd(b, "THREADS=2"));
+  ASSERT_EQ(rb.exit_code, 0) << rb.output;
+  int compared = 0;
+  for (const auto& e : fs::recursive_directory_iterator(a / "work")) {
+    if (!e.is_regular_file()) continue;
+    auto rel = fs::relative(e.path(), a.path());
+    ASSERT_TRUE(fs::exists(b.path() / rel)) << rel;
+    EXPECT_TRUE(sameBytes(e.path().string(), (b.path() / rel).string())) << rel << " differs";
+    ++compared;
+  }
+  EXPECT_GT(compared, 100);  // clouds, manifest, every artifact and the report
+}
