@@ -61,8 +61,14 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 //            seed, iterations, inertia, samples
 // histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
 //            /frames/descriptors uint64[N]; attributes encoding ("bow" | "global"), feature, detector, dim
-// model:     /model group (classifier-specific), /train/{labels int32[N], ids string[N]};
-//            attributes classifier, classifier_params (JSON), fit_info (JSON), dim
+// model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
+//            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
+//            fit_info (JSON), dim, encoding, feature, detector (of the training histograms).
+//            Read and written by semloc/model.hpp.
+//   svm /model: libsvm_model (string: libsvm's own model text, support vectors numbered 1..n_sv),
+//            support_vectors float32[n_sv,D], sv_train_index int64[n_sv], class_index int32[n_labels] (libsvm label order);
+//            attributes gamma, gamma_scale, C, mean_chi2, dim, n_classes, probability
+//   knn /model: train float32[N,D], labels int32[N]; attributes k, distance, dim, n_classes
 // predictions: /predicted int32[N], /scores float32[N,C]; attributes classifier, score_kind
 }  // namespace schema
 
