@@ -19,9 +19,16 @@ report_dir = $(call cls_dir,$(1),$(2),$(3),$(4))/report-$(TEST_SEQ)
 
 # ---- stamps: "write if different", evaluated when the makefile is read
 semloc_q = '$(subst ','\'',$(1))'
+# Under make -n / -q nothing is written: a stamp whose content would change
+# is made to look out of date instead, so the dry run lists what would rerun.
+SEMLOC_DRY := $(if $(findstring n,$(firstword -$(MAKEFLAGS)))$(findstring q,$(firstword -$(MAKEFLAGS))),1)
+.PHONY: semloc-stale-stamp
+semloc-stale-stamp: ;
 define write_stamp
-$(shell mkdir -p $(dir $(1)) && printf '%s\n' $(call semloc_q,$(2)) > $(1).new && \
-  { cmp -s $(1).new $(1) || mv -f $(1).new $(1); }; rm -f $(1).new)
+$(if $(SEMLOC_DRY),\
+  $(if $(shell printf '%s\n' $(call semloc_q,$(2)) | cmp -s - $(1) 2>/dev/null || echo stale),$(eval $(1): semloc-stale-stamp ; @:)),\
+  $(shell mkdir -p $(dir $(1)) && printf '%s\n' $(call semloc_q,$(2)) > $(1).new && \
+    { cmp -s $(1).new $(1) || mv -f $(1).new $(1); }; rm -f $(1).new))
 endef
 
 STAGE = $(BIN)/$(1) --threads $(THREADS)
@@ -57,7 +64,7 @@ endef
 # ---- train, classify, score
 define rules_classifier # det feat k cls
 $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5: $(call histograms,$(1),$(2),$(3),$(TRAIN_SEQ)) $(RUNS)/train-$(4).opts | $(BUILD_STAMP)
-	$(BIN)/train --histograms $$< --classifier $(4) --seed $(SEED) $(TRAIN_OPTS) $(TRAIN_OPTS_$(4)) --out $$@
+	$(call STAGE,train) --histograms $$< --classifier $(4) --seed $(SEED) $(TRAIN_OPTS) $(TRAIN_OPTS_$(4)) --out $$@
 $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5: $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 $(call histograms,$(1),$(2),$(3),$(TEST_SEQ)) | $(BUILD_STAMP)
 	$(call STAGE,classify) --model $$< --histograms $(call histograms,$(1),$(2),$(3),$(TEST_SEQ)) --out $$@
 $(call report_dir,$(1),$(2),$(3),$(4))/report.json: $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5 | $(BUILD_STAMP)

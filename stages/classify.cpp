@@ -21,7 +21,9 @@ int main(int argc, char** argv) {
     const semloc::HistogramSet h = semloc::readHistograms(histograms);
     semloc::Provenance prov;
     prov.stage = "classify";
-    prov.params = cli.optionsJson();
+    prov.params = {{"classifier", model.info.classifier},
+                   {"classifier_params", model.info.classifier_params},
+                   {"fit_info", model.info.fit_info}};
     prov.inputs = semloc::Json::array({semloc::inputRecord(model_path), semloc::inputRecord(histograms)});
     const auto p = semloc::classifyHistograms(model, model_path, h, histograms, prov);
     semloc::writePredictions(out, p);

@@ -30,7 +30,7 @@ int main(int argc, char** argv) {
     const semloc::HistogramSet h = semloc::readHistograms(histograms);
     semloc::Provenance prov;
     prov.stage = "train";
-    prov.params = cli.optionsJson();
+    prov.params = {{"classifier", classifier}, {"classifier_params", p.json()}};
     prov.inputs = semloc::Json::array({semloc::inputRecord(histograms)});
     auto model = semloc::trainModel(h, histograms, classifier, p, prov);
     semloc::writeModel(out, model.info, *model.classifier);

@@ -23,15 +23,17 @@ int main(int argc, char** argv) {
   cli.app().add_option("--classifier", classifier, "classifier plug-in (see below)")->required();
   auto& params = cli.paramOption("--param", "classifier parameter KEY=VALUE (repeatable; see below)");
   cli.app().add_option("--folds", folds, "number of folds (>= 2)")->capture_default_str();
-  cli.app().add_option("--seed", seed, "seed of the folds (also the classifier's seed parameter)")
-      ->capture_default_str();
+  auto* seed_opt = cli.app()
+                       .add_option("--seed", seed, "seed of the folds (when given, also the classifier's seed parameter)")
+                       ->capture_default_str();
   cli.app().add_option("--out", out, "validation report (.json) to write")->required();
   cli.threadsOption();
   cli.app().footer("Classifiers and their --param KEY=VALUE (default):\n" +
                    semloc::ClassifierRegistry::instance().describe());
   return cli.run(argc, argv, [&] {
     if (!std::filesystem::is_regular_file(histograms)) semloc::fail(histograms, "no such histograms file");
-    const auto p = semloc::resolveClassifierParams(classifier, params, seed);
+    const auto p = semloc::resolveClassifierParams(
+        classifier, params, seed_opt->count() ? std::optional<std::uint64_t>(seed) : std::nullopt);
     const semloc::HistogramSet h = semloc::readHistograms(histograms);
     semloc::requireLabels(h, histograms);
     semloc::ValidationResult r;

@@ -100,14 +100,24 @@ TEST_F(Pipeline, ChangedOptionsRerunOnlyWhatDependsOnThem) {
   auto planned = plannedStages(*dir_, "DESCRIBE_OPTS='--param radius=0.06'");
   std::set<std::string> kinds(planned.begin(), planned.end());
   EXPECT_EQ(kinds, (std::set<std::string>{"describe", "cluster", "encode", "train", "classify", "score"}));
-  // back to the defaults: the stamp is rewritten, so describe is stale again
-  // until rerun; a classifier option reruns train.. only
-  ASSERT_EQ(run(makeCmd(*dir_, "")).exit_code, 0);
+  // a dry run writes no stamp: the defaults are still up to date
+  EXPECT_TRUE(plannedStages(*dir_, "").empty());
+  // a classifier option reruns train.. only
   planned = plannedStages(*dir_, "TRAIN_OPTS_svm='--param cv_folds=3'");
+  kinds = std::set<std::string>(planned.begin(), planned.end());
+  EXPECT_EQ(kinds, (std::set<std::string>{"train", "classify", "score"}));
+  // really changing an option, then going back, reruns twice; detect never
+  auto before = mtimes(*dir_ / "work/runs");
+  ASSERT_EQ(run(makeCmd(*dir_, "TRAIN_OPTS_svm='--param cv_folds=3'")).exit_code, 0);
+  EXPECT_TRUE(plannedStages(*dir_, "TRAIN_OPTS_svm='--param cv_folds=3'").empty());
+  planned = plannedStages(*dir_, "");
   kinds = std::set<std::string>(planned.begin(), planned.end());
   EXPECT_EQ(kinds, (std::set<std::string>{"train", "classify", "score"}));
   ASSERT_EQ(run(makeCmd(*dir_, "")).exit_code, 0);
   EXPECT_TRUE(plannedStages(*dir_, "").empty());
+  auto after = mtimes(*dir_ / "work/runs");
+  EXPECT_EQ(after.at("demo/us/keypoints-train.h5"), before.at("demo/us/keypoints-train.h5"));
+  EXPECT_EQ(after.at("demo/us/fpfh/descriptors-train.h5"), before.at("demo/us/fpfh/descriptors-train.h5"));
 }
 
 TEST_F(Pipeline, TouchingOneTestCloudRerunsOnlyItsSequence) {

@@ -1,6 +1,6 @@
 #pragma once
 // One registry per plug-in kind (detector, feature, classifier). A plug-in is
-// one .cpp file in core/plugins/ that ends with a SEMLOC_REGISTER_* line.
+// one .cpp file in core/plugins/ that ends with a SEMLOC_REGISTER(...) line.
 #include <functional>
 #include <map>
 #include <memory>

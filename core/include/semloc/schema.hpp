@@ -60,7 +60,7 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 // dictionary: /centroids float32[K,D], /cluster_size uint64[K]; attributes feature, detector, k, dim,
 //            seed, iterations, inertia, samples
 // histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
-//            /frames/descriptors uint64[N]; attributes encoding ("bow" | "global"), feature, detector, dim
+//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim
 // model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
 //            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
 //            fit_info (JSON), dim, encoding, feature, detector (of the training histograms).

@@ -23,7 +23,7 @@ class StageCli {
   CLI::App& app() { return app_; }
   /// Adds --threads N (0 = all cores) and returns a reference to the value.
   int& threadsOption();
-  /// Adds repeatable --param key=value and --list-params-help text from specs.
+  /// Adds a repeatable option (e.g. --param) of KEY=VALUE strings.
   std::vector<std::string>& paramOption(const std::string& flag, const std::string& help);
   /// Parse, echo every option ("stage: --opt = value"), apply --threads via
   /// tbb::global_control, silence PCL's per-point warnings, run body. Errors
