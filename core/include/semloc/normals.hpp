@@ -1,0 +1,27 @@
+#pragma once
+// Surface normals of a frame, computed once per frame by describe (and by the
+// detectors that need them, e.g. harris3d) and handed to every feature.
+#include "semloc/cloud.hpp"
+#include "semloc/params.hpp"
+
+namespace semloc {
+
+/// Parameters of computeNormals (all named normal_*, so they never clash
+/// with a feature's or detector's own parameters):
+///   normal_method            "auto" | "integral" | "radius"   (auto: integral
+///                            image on organized clouds, radius search otherwise)
+///   normal_integral          integral-image estimator: "covariance" |
+///                            "average_3d_gradient" | "average_depth_change" | "simple_3d_gradient"
+///   normal_smoothing         integral image: normal smoothing size (pixels)
+///   normal_max_depth_change  integral image: max depth change factor (m)
+///   normal_radius            radius search: neighbourhood radius (m)
+ParamSpecs normalParamSpecs();
+
+/// One normal per cloud point, organized like the cloud (same width/height),
+/// NaN where undefined (NaN point, image border, depth discontinuity, too few
+/// neighbours). Normals point towards the sensor (origin). Single-threaded and
+/// deterministic. `p` must hold every normalParamSpecs() name (extra names are
+/// ignored). Throws semloc::Error naming the frame on bad parameters.
+Normals::Ptr computeNormals(const FrameCloud& f, const Params& p);
+
+}  // namespace semloc

@@ -1,0 +1,78 @@
+// Feature "narf": NARF descriptors (pcl::Narf, 36 values) on the frame's
+// planar range image, at the keypoints' pixels. Invalid keypoints give none
+// (dropped); in rotation-invariant mode one keypoint can give several (one per
+// dominant orientation): each descriptor records the keypoint it came from.
+#include <pcl/features/narf.h>
+
+#include <memory>
+
+#include "semloc/error.hpp"
+#include "semloc/feature_support.hpp"
+#include "semloc/plugins.hpp"
+
+namespace semloc {
+namespace {
+
+class NarfFeature final : public Feature {
+ public:
+  explicit NarfFeature(const Params& p)
+      : support_(checkedPositive(p, "support_size", "feature narf")), rotation_invariant_(p.flag("rotation_invariant")) {}
+
+  int dim() const override { return 36; }
+  void prepare() override { prepareRangeImageTables(); }
+
+  FeatureOutput compute(const FeatureInput& in) const override {
+    FeatureOutput out;
+    const auto& kps = in.keypoints;
+    if (kps.size() == 0) return out;
+    const Cloud& c = *in.frame.cloud;
+    if (c.height < 2) fail(in.frame.path, "feature narf needs an organized cloud");
+    auto ri = makeRangeImage(in.frame);
+    std::vector<pcl::Narf*> list;
+    for (std::size_t i = 0; i < kps.size(); ++i) {
+      float x, y;
+      const auto idx = kps.index[i];
+      if (idx >= 0 && static_cast<std::size_t>(idx) < c.size()) {
+        x = static_cast<float>(idx % c.width);
+        y = static_cast<float>(idx / c.width);
+      } else {
+        const Eigen::Vector3f p(kps.xyz[3 * i], kps.xyz[3 * i + 1], kps.xyz[3 * i + 2]);
+        if (!p.allFinite()) {
+          ++out.dropped;
+          continue;
+        }
+        ri->getImagePoint(p, x, y);
+      }
+      list.clear();
+      pcl::Narf::extractFromRangeImageAndAddToList(*ri, x, y, 36, static_cast<float>(support_), rotation_invariant_,
+                                                   list);
+      std::vector<std::unique_ptr<pcl::Narf>> owned(list.begin(), list.end());
+      bool any = false;
+      for (const auto& n : owned) {
+        if (n->getDescriptorSize() != 36 || !allFinite(n->getDescriptor(), 36)) continue;
+        out.values.insert(out.values.end(), n->getDescriptor(), n->getDescriptor() + 36);
+        out.keypoint.push_back(static_cast<std::int64_t>(i));
+        any = true;
+      }
+      if (!any) ++out.dropped;
+    }
+    return out;
+  }
+
+ private:
+  double support_;
+  bool rotation_invariant_;
+};
+
+}  // namespace
+}  // namespace semloc
+
+SEMLOC_REGISTER(Feature, {"narf",
+                          "NARF descriptor (pcl::Narf), 36 values, on the frame's planar range image",
+                          {{"support_size", 0.20, "diameter in metres of the descriptor's support"},
+                           {"rotation_invariant", true,
+                            "rotation-invariant mode: one descriptor per dominant orientation (several per "
+                            "keypoint possible)"}},
+                          [](const semloc::Params& p) -> std::unique_ptr<semloc::Feature> {
+                            return std::make_unique<semloc::NarfFeature>(p);
+                          }})

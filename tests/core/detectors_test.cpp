@@ -1,0 +1,203 @@
+// The detector plug-ins (us, harris3d, narf) on every real Kinect frame.
+#include <gtest/gtest.h>
+#include <pcl/common/point_tests.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <set>
+#include <tuple>
+
+#include "semloc/cloud.hpp"
+#include "semloc/error.hpp"
+#include "semloc/plugins.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace semloc;
+
+const char* kDetectors[] = {"us", "harris3d", "narf"};
+
+std::unique_ptr<Detector> makeDetector(const std::string& name, const std::vector<std::string>& overrides = {}) {
+  const auto& info = DetectorRegistry::instance().get(name);
+  auto d = info.make(resolveParams(info.params, overrides, "detector " + name));
+  d->prepare();
+  return d;
+}
+
+const FrameCloud& frame(const std::string& path) {
+  static std::map<std::string, FrameCloud> cache;
+  auto it = cache.find(path);
+  if (it == cache.end()) it = cache.emplace(path, loadFrame(path)).first;
+  return it->second;
+}
+
+std::string base(const std::string& path) { return path.substr(path.find_last_of('/') + 1); }
+
+// Structural checks every detector output must pass.
+void checkKeypoints(const FrameCloud& f, const KeypointList& k) {
+  ASSERT_EQ(k.xyz.size(), 3 * k.size());
+  ASSERT_EQ(k.response.size(), k.size());
+  std::set<std::int64_t> seen;
+  for (std::size_t i = 0; i < k.size(); ++i) {
+    const auto idx = k.index[i];
+    ASSERT_GE(idx, 0) << "keypoint " << i << " is not a cloud point";
+    ASSERT_LT(static_cast<std::size_t>(idx), f.cloud->size());
+    ASSERT_TRUE(seen.insert(idx).second) << "cloud point " << idx << " twice";
+    const auto& p = (*f.cloud)[static_cast<std::size_t>(idx)];
+    ASSERT_TRUE(pcl::isFinite(p));
+    ASSERT_EQ(k.xyz[3 * i], p.x);
+    ASSERT_EQ(k.xyz[3 * i + 1], p.y);
+    ASSERT_EQ(k.xyz[3 * i + 2], p.z);
+    ASSERT_TRUE(std::isfinite(k.response[i]));
+  }
+}
+
+bool same(const KeypointList& a, const KeypointList& b) {
+  return a.index == b.index && a.response.size() == b.response.size() &&
+         std::memcmp(a.response.data(), b.response.data(), a.response.size() * sizeof(float)) == 0 &&
+         a.xyz.size() == b.xyz.size() && std::memcmp(a.xyz.data(), b.xyz.data(), a.xyz.size() * sizeof(float)) == 0;
+}
+
+TEST(Detectors, Registered) {
+  for (const char* d : kDetectors) EXPECT_TRUE(DetectorRegistry::instance().has(d)) << d;
+  // harris3d computes its own normals: it declares their parameters
+  const auto& h = DetectorRegistry::instance().get("harris3d");
+  bool has_normal = false;
+  for (const auto& s : h.params) has_normal |= s.name == "normal_method";
+  EXPECT_TRUE(has_normal);
+}
+
+TEST(Detectors, EveryDetectorOnEveryRealFrame) {
+  const auto frames = test::kinectFrames();
+  ASSERT_FALSE(frames.empty()) << "no Kinect frames in " << test::kinectDir();
+  for (const char* name : kDetectors) {
+    auto det = makeDetector(name);
+    for (const auto& path : frames) {
+      SCOPED_TRACE(std::string(name) + " " + path);
+      const auto& f = frame(path);
+      const auto k = det->detect(f);
+      checkKeypoints(f, k);
+      std::cout << "[ count    ] " << name << " " << base(path) << " " << k.size() << " keypoints\n";
+      EXPECT_GT(k.size(), 0u);
+    }
+  }
+}
+
+TEST(Detectors, UniformSamplingKeepsTheNearestPointOfEveryOccupiedVoxel) {
+  const auto frames = test::kinectFrames();
+  ASSERT_FALSE(frames.empty());
+  const auto& f = frame(frames.front());
+  const double r = 0.05;
+  const auto k = makeDetector("us", {"radius=0.05"})->detect(f);
+  // independent voxelization: key -> best (distance to centre, index)
+  std::map<std::tuple<long, long, long>, std::pair<float, std::int64_t>> best;
+  for (std::size_t i = 0; i < f.cloud->size(); ++i) {
+    const auto& p = (*f.cloud)[i];
+    if (!pcl::isFinite(p)) continue;
+    const auto fx = std::floor(p.x / static_cast<float>(r)), fy = std::floor(p.y / static_cast<float>(r)),
+               fz = std::floor(p.z / static_cast<float>(r));
+    const Eigen::Vector3f c((fx + 0.5f) * static_cast<float>(r), (fy + 0.5f) * static_cast<float>(r),
+                            (fz + 0.5f) * static_cast<float>(r));
+    const float d = (p.getVector3fMap() - c).squaredNorm();
+    const auto key = std::make_tuple(static_cast<long>(fx), static_cast<long>(fy), static_cast<long>(fz));
+    auto it = best.find(key);
+    if (it == best.end() || d < it->second.first) best[key] = {d, static_cast<std::int64_t>(i)};
+  }
+  EXPECT_EQ(k.size(), best.size());
+  std::set<std::int64_t> expect, got(k.index.begin(), k.index.end());
+  for (const auto& [_, v] : best) expect.insert(v.second);
+  // float rounding of the voxel centre may pick a different nearest point in a few voxels
+  std::size_t common = 0;
+  for (auto i : got) common += expect.count(i);
+  EXPECT_GT(common, expect.size() * 99 / 100) << common << " of " << expect.size();
+}
+
+TEST(Detectors, Harris3dRespectsThresholdAndGivesHundredsToThousands) {
+  const auto& f = frame(test::kinectDir() + "/office1.pcd");
+  const auto k = makeDetector("harris3d")->detect(f);
+  checkKeypoints(f, k);
+  EXPECT_GE(k.size(), 100u);
+  EXPECT_LE(k.size(), 5000u);
+  for (float r : k.response) EXPECT_GE(r, 0.01f);
+  // a higher threshold keeps a subset
+  const auto k2 = makeDetector("harris3d", {"threshold=0.02"})->detect(f);
+  EXPECT_LT(k2.size(), k.size());
+  std::set<std::int64_t> all(k.index.begin(), k.index.end());
+  for (auto i : k2.index) EXPECT_TRUE(all.count(i)) << i;
+  // non-maximum suppression: no two keypoints closer than... the suppression
+  // keeps local maxima within radius, so keypoints with equal responses aside,
+  // neighbours within radius cannot both be maxima unless equal
+  float r = 0;
+  for (const auto& spec : DetectorRegistry::instance().get("harris3d").params)
+    if (spec.name == "radius") r = spec.default_value.get<float>();
+  ASSERT_GT(r, 0.f);
+  std::size_t close_pairs = 0;
+  for (std::size_t a = 0; a < k.size(); ++a)
+    for (std::size_t b = a + 1; b < k.size(); ++b) {
+      const Eigen::Vector3f pa(k.xyz[3 * a], k.xyz[3 * a + 1], k.xyz[3 * a + 2]);
+      const Eigen::Vector3f pb(k.xyz[3 * b], k.xyz[3 * b + 1], k.xyz[3 * b + 2]);
+      if ((pa - pb).norm() < r && k.response[a] != k.response[b]) ++close_pairs;
+    }
+  EXPECT_EQ(close_pairs, 0u);
+}
+
+TEST(Detectors, NarfKeypointsAreInterestingEnough) {
+  const auto& f = frame(test::kinectDir() + "/office1.pcd");
+  const auto k = makeDetector("narf")->detect(f);
+  checkKeypoints(f, k);
+  ASSERT_GT(k.size(), 0u);
+  for (float r : k.response) EXPECT_GE(r, 0.45f);
+  const auto k2 = makeDetector("narf", {"min_interest_value=0.7"})->detect(f);
+  EXPECT_LT(k2.size(), k.size());
+}
+
+TEST(Detectors, Deterministic) {
+  const auto frames = test::kinectFrames();
+  ASSERT_FALSE(frames.empty());
+  // one frame per detector, a different one each
+  std::size_t i = 0;
+  for (const char* name : kDetectors) {
+    const auto& f = frame(frames[(i++ * 3) % frames.size()]);
+    SCOPED_TRACE(name);
+    EXPECT_TRUE(same(makeDetector(name)->detect(f), makeDetector(name)->detect(f)));
+  }
+}
+
+TEST(Detectors, AllNaNAndTinyCloudsGiveNoKeypoints) {
+  FrameCloud f;
+  f.path = "all-nan";
+  auto c = std::make_shared<Cloud>(640, 480);
+  for (auto& p : *c) p.x = p.y = p.z = std::numeric_limits<float>::quiet_NaN();
+  c->is_dense = false;
+  f.cloud = c;
+  for (const char* name : kDetectors) {
+    SCOPED_TRACE(name);
+    KeypointList k;
+    ASSERT_NO_THROW(k = makeDetector(name)->detect(f));
+    EXPECT_EQ(k.size(), 0u);
+  }
+  // one valid point in the middle of NaNs
+  c->at(320, 240).x = 0.f;
+  c->at(320, 240).y = 0.f;
+  c->at(320, 240).z = 1.f;
+  for (const char* name : kDetectors) {
+    SCOPED_TRACE(name);
+    KeypointList k;
+    ASSERT_NO_THROW(k = makeDetector(name)->detect(f));
+    checkKeypoints(f, k);
+  }
+}
+
+TEST(Detectors, BadParametersThrow) {
+  for (const char* name : kDetectors) {
+    const std::string key = std::string(name) == "narf" ? "support_size" : "radius";
+    const auto& info = DetectorRegistry::instance().get(name);
+    EXPECT_THROW(info.make(resolveParams(info.params, {key + "=0"}, name)), Error) << name;
+  }
+}
+
+}  // namespace
