@@ -38,5 +38,10 @@ std::string kinectDir();
 std::string readText(const std::string& path);
 void writeText(const std::string& path, const std::string& text);
 bool sameBytes(const std::string& a, const std::string& b);
+/// Tag balance of an XML/SVG text: "" when every opened element is closed in
+/// order with no stray '<' or '&', else what is wrong.
+std::string xmlProblem(const std::string& s);
+/// Occurrences of `what` in `s`.
+std::size_t countOf(const std::string& s, const std::string& what);
 
 }  // namespace semloc::test

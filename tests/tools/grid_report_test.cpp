@@ -12,45 +12,10 @@ using semloc::test::readText;
 using semloc::test::run;
 using semloc::test::TempDir;
 using semloc::test::writeText;
+using semloc::test::countOf;
+using semloc::test::xmlProblem;
 
 namespace {
-
-std::string xmlProblem(const std::string& s) {
-  std::vector<std::string> stack;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    if (s[i] == '&') {
-      const auto semi = s.find(';', i);
-      if (semi == std::string::npos || semi - i > 6) return "bare & at " + std::to_string(i);
-      i = semi + 1;
-      continue;
-    }
-    if (s[i] != '<') { ++i; continue; }
-    const auto close = s.find('>', i);
-    if (close == std::string::npos) return "unterminated tag";
-    std::string tag = s.substr(i + 1, close - i - 1);
-    if (tag.find('<') != std::string::npos) return "'<' inside a tag at " + std::to_string(i);
-    i = close + 1;
-    if (tag.empty()) return "empty tag";
-    if (tag[0] == '?' || tag[0] == '!') continue;
-    if (tag[0] == '/') {
-      const std::string name = tag.substr(1);
-      if (stack.empty() || stack.back() != name) return "unbalanced </" + name + ">";
-      stack.pop_back();
-      continue;
-    }
-    if (tag.back() == '/') continue;
-    stack.push_back(tag.substr(0, tag.find_first_of(" \t\n")));
-  }
-  if (!stack.empty()) return "unclosed <" + stack.back() + ">";
-  return "";
-}
-
-std::size_t countOf(const std::string& s, const std::string& what) {
-  std::size_t n = 0;
-  for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
-  return n;
-}
 
 std::vector<std::string> lines(const std::string& s) {
   std::vector<std::string> out;
