@@ -157,3 +157,20 @@ TEST(GridReport, Errors) {
   }
   EXPECT_FALSE(std::filesystem::exists(out + "/results.csv"));
 }
+
+TEST(GridReport, MissingOkListsRunsNotComputed) {
+  TempDir d("grid-missing");
+  const std::string ok = writeReport(d, "ok.json", runInfo("narf", "shot", 25, "svm"), 0.5, 0.5);
+  const std::string gone = d / "narf-k200-report.json";
+  const std::string out = d / "out";
+  EXPECT_NE(run(bin("grid-report") + " --out-dir '" + out + "' '" + ok + "' '" + gone + "'").exit_code, 0)
+      << "a missing report is an error unless --missing-ok";
+  const auto res = run(bin("grid-report") + " --missing-ok --out-dir '" + out + "' '" + ok + "' '" + gone + "'");
+  ASSERT_EQ(res.exit_code, 0) << res.output;
+  const std::string md = readText(out + "/results.md");
+  EXPECT_NE(md.find("1 runs could not be computed"), std::string::npos) << md;
+  EXPECT_NE(md.find(gone), std::string::npos) << md;
+  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,25,svm"), std::string::npos);
+  EXPECT_NE(run(bin("grid-report") + " --missing-ok --out-dir '" + out + "' '" + gone + "'").exit_code, 0)
+      << "no report at all is still an error";
+}

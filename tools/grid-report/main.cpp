@@ -181,9 +181,17 @@ std::string resultsCsv(const std::vector<Entry>& es) {
   return s;
 }
 
-std::string resultsMd(const std::vector<Entry>& es, const std::string& title) {
+std::string resultsMd(const std::vector<Entry>& es, const std::string& title,
+                      const std::vector<std::string>& missing) {
   std::string s = "# " + mdCell(title) + "\n\n" + std::to_string(es.size()) +
                   " runs. K = dictionary size (\"global\": a global descriptor, no dictionary).\n\n";
+  if (!missing.empty()) {
+    s += "**" + std::to_string(missing.size()) +
+         " runs could not be computed** (their stage failed; the make log says why, e.g. fewer descriptors "
+         "than K):\n\n";
+    for (const auto& m : missing) s += "- `" + m + "`\n";
+    s += "\n";
+  }
   s += "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |\n"
        "|---|---|---:|---|---:|---:|\n";
   for (const auto& e : es)
@@ -407,6 +415,9 @@ int main(int argc, char** argv) {
                        "text file with one report.json path per line (blank lines and # comments skipped)");
   cli.app().add_option("--title", title, "title of results.md and fig5.svg")->capture_default_str();
   cli.app().add_option("reports", reports, "report.json files written by score");
+  bool missing_ok = false;
+  cli.app().add_flag("--missing-ok", missing_ok,
+                     "list report files that do not exist as runs not computed instead of failing");
   return cli.run(argc, argv, [&] {
     std::vector<std::string> files = reports;
     if (!list.empty()) {
@@ -415,7 +426,14 @@ int main(int argc, char** argv) {
     }
     if (files.empty()) throw Error("grid-report: no report files (give paths or --reports-from)");
     std::vector<Entry> es;
-    for (const auto& f : files) es.push_back(readEntry(f));
+    std::vector<std::string> missing;
+    for (const auto& f : files) {
+      if (missing_ok && !std::filesystem::exists(f))
+        missing.push_back(f);
+      else
+        es.push_back(readEntry(f));
+    }
+    if (es.empty()) throw Error("grid-report: none of the " + std::to_string(files.size()) + " reports exists");
     std::sort(es.begin(), es.end(), entryLess);
     for (std::size_t i = 1; i < es.size(); ++i) {
       const Entry &a = es[i - 1], &b = es[i];
@@ -429,9 +447,10 @@ int main(int argc, char** argv) {
     if (ec) fail(out_dir, "cannot create the output folder: " + ec.message());
     const std::filesystem::path d(out_dir);
     semloc::writeFileAtomic((d / "results.csv").string(), resultsCsv(es));
-    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(es, title));
+    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(es, title, missing));
     semloc::writeFileAtomic((d / "fig5.svg").string(), fig5(es, title));
     cli.report("wrote " + (d / "results.csv").string() + ", " + (d / "results.md").string() + ", " +
-               (d / "fig5.svg").string() + " from " + std::to_string(es.size()) + " reports");
+               (d / "fig5.svg").string() + " from " + std::to_string(es.size()) + " reports" +
+               (missing.empty() ? "" : ", " + std::to_string(missing.size()) + " runs not computed"));
   });
 }
