@@ -21,6 +21,7 @@ class EsfFeature final : public Feature {
 
   int dim() const override { return kEsfDim; }
   bool isGlobal() const override { return true; }
+  bool needsNormals() const override { return false; }
 
   FeatureOutput compute(const FeatureInput& in) const override {
     FeatureOutput out;

@@ -19,6 +19,7 @@ class NarfFeature final : public Feature {
       : support_(checkedPositive(p, "support_size", "feature narf")), rotation_invariant_(p.flag("rotation_invariant")) {}
 
   int dim() const override { return 36; }
+  bool needsNormals() const override { return false; }  // works on the range image
   void prepare() override { prepareRangeImageTables(); }
 
   FeatureOutput compute(const FeatureInput& in) const override {

@@ -138,12 +138,14 @@ bool allFinite(const float* v, std::size_t n) {
 ParamSpec surfaceVoxelSpec() {
   return {"surface_voxel", 0.01,
           "search surface thinned to one real cloud point per voxel of this edge in metres (bounds the "
-          "cost on close-range frames); 0 = PCL-exact, every valid point"};
+          "cost on close-range frames); 0 = PCL-exact, every valid point",
+          0.0};
 }
 
 ParamSpec minNeighboursSpec() {
   return {"min_neighbours", 5,
-          "a descriptor whose support radius holds fewer surface points is not written (counted as dropped)"};
+          "a descriptor whose support radius holds fewer surface points is not written (counted as dropped)",
+          0};
 }
 
 ParamSpecs concatSpecs(ParamSpecs base, const ParamSpecs& extra) {

@@ -1,5 +1,6 @@
 #include "semloc/params.hpp"
 
+#include <cmath>
 #include <set>
 #include <sstream>
 
@@ -74,7 +75,12 @@ Params resolveParams(const ParamSpecs& specs, const std::vector<std::string>& ov
       throw Error(owner + ": unknown parameter '" + key + "' (known: " + (known.empty() ? "none" : known) + ")");
     }
     if (!seen.insert(key).second) throw Error(owner + ": parameter '" + key + "' given twice");
-    values[key] = parseAs(spec->default_value, text, owner + " parameter " + key);
+    Json v = parseAs(spec->default_value, text, owner + " parameter " + key);
+    if (v.is_number_float() && !std::isfinite(v.get<double>()))
+      throw Error(owner + ": parameter " + key + " must be a finite number, got '" + text + "'");
+    if (v.is_number() && spec->min.is_number() && v.get<double>() < spec->min.get<double>())
+      throw Error(owner + ": parameter " + key + " must be at least " + spec->min.dump() + ", got " + text);
+    values[key] = std::move(v);
   }
   return Params(values);
 }
@@ -82,7 +88,8 @@ Params resolveParams(const ParamSpecs& specs, const std::vector<std::string>& ov
 std::string describeParams(const ParamSpecs& specs, const std::string& indent) {
   std::string out;
   for (const auto& s : specs)
-    out += indent + s.name + " = " + s.default_value.dump() + "  " + s.help + "\n";
+    out += indent + s.name + " = " + s.default_value.dump() + "  " + s.help +
+           (s.min.is_number() ? " (>= " + s.min.dump() + ")" : "") + "\n";
   return out;
 }
 

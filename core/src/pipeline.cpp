@@ -118,7 +118,7 @@ DescriptorSet describeKeypoints(const KeypointSet& kp, const Camera& camera, con
       if (idx >= static_cast<std::int64_t>(frame.cloud->size()))
         fail(frame.path, "keypoint index beyond the cloud: the keypoints do not belong to this cloud");
     if (k.size() == 0) return;  // empty, not missing
-    auto normals = computeNormals(frame, normal_params);
+    auto normals = f->needsNormals() ? computeNormals(frame, normal_params) : std::make_shared<Normals>();
     per[i] = f->compute(FeatureInput{frame, *normals, k});
     checkOutput(per[i], dim, frame.path, feature, k.size());
   });
@@ -156,7 +156,7 @@ HistogramSet describeGlobal(const Manifest& m, const std::string& sequence, cons
   forEachFrame(n, [&](std::size_t i) {
     auto f = info.make(params);
     auto frame = loadForFeature(out.frames.cloud[i], m.camera, *f, feature);
-    auto normals = computeNormals(frame, normal_params);
+    auto normals = f->needsNormals() ? computeNormals(frame, normal_params) : std::make_shared<Normals>();
     KeypointList none;
     auto o = f->compute(FeatureInput{frame, *normals, none});
     checkOutput(o, dim, frame.path, feature, 0);

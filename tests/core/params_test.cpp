@@ -31,3 +31,14 @@ TEST(Params, RejectsUnknownMalformedAndDuplicates) {
         << e.what();
   }
 }
+
+TEST(Params, RejectsNonFiniteAndBelowMinimum) {
+  ParamSpecs specs = {{"voxel", 0.01, "v", 0.0}, {"n", 5, "n", 0}, {"free", 1.0, "f"}};
+  EXPECT_THROW(resolveParams(specs, {"voxel=nan"}, "feature x"), Error);
+  EXPECT_THROW(resolveParams(specs, {"free=inf"}, "feature x"), Error);
+  EXPECT_THROW(resolveParams(specs, {"voxel=-0.01"}, "feature x"), Error);
+  EXPECT_THROW(resolveParams(specs, {"n=-1"}, "feature x"), Error);
+  EXPECT_DOUBLE_EQ(resolveParams(specs, {"voxel=0"}, "feature x").num("voxel"), 0.0);
+  EXPECT_DOUBLE_EQ(resolveParams(specs, {"free=-3"}, "feature x").num("free"), -3.0);
+  EXPECT_NE(describeParams(specs).find("(>= 0.0)"), std::string::npos) << describeParams(specs);
+}

@@ -13,6 +13,7 @@ struct ParamSpec {
   std::string name;
   Json default_value;  // its type (number, integer, boolean, string) is the parameter's type
   std::string help;
+  Json min = nullptr;  // numbers: smallest value accepted (null = no bound)
 };
 
 using ParamSpecs = std::vector<ParamSpec>;
@@ -34,8 +35,8 @@ class Params {
   Json values_ = Json::object();
 };
 
-/// Resolve "key=value" overrides against specs. Unknown keys, bad values and
-/// duplicates throw semloc::Error naming `owner` (e.g. "feature shot").
+/// Resolve "key=value" overrides against specs. Unknown keys, bad values,
+/// non-finite numbers, numbers below the spec's min and duplicates throw semloc::Error naming `owner` (e.g. "feature shot").
 Params resolveParams(const ParamSpecs& specs, const std::vector<std::string>& overrides,
                      const std::string& owner);
 

@@ -34,7 +34,8 @@ class Detector {
 /// What describe hands a feature for one frame.
 struct FeatureInput {
   const FrameCloud& frame;
-  const Normals& normals;          // one per cloud point (organized like the cloud), NaN where undefined
+  const Normals& normals;          // one per cloud point (organized like the cloud), NaN where undefined;
+                                   // empty when the feature's needsNormals() is false
   const KeypointList& keypoints;
 };
 
@@ -52,6 +53,9 @@ class Feature {
   virtual int dim() const = 0;
   /// Needs the rgb of the cloud: describe refuses clouds without colour.
   virtual bool needsColor() const { return false; }
+  /// Reads FeatureInput::normals: describe computes them only for features
+  /// that do (the others get an empty cloud).
+  virtual bool needsNormals() const { return true; }
   /// Global (one descriptor per frame, no keypoints): ESF. Its output goes
   /// straight to train/classify with the histogram schema.
   virtual bool isGlobal() const { return false; }
