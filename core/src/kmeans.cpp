@@ -14,13 +14,23 @@ namespace semloc {
 
 namespace {
 
+// Squared L2 distance in 8 independent lanes, summed in a fixed order: the
+// compiler vectorizes it without -ffast-math, and the result does not depend
+// on anything but the two vectors.
 inline float sqdist(const float* a, const float* b, std::size_t dim) {
-  float s = 0.f;
-  for (std::size_t j = 0; j < dim; ++j) {
-    float d = a[j] - b[j];
-    s += d * d;
+  float acc[8] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
+  std::size_t j = 0;
+  for (; j + 8 <= dim; j += 8)
+    for (std::size_t l = 0; l < 8; ++l) {
+      const float d = a[j + l] - b[j + l];
+      acc[l] += d * d;
+    }
+  float tail = 0.f;
+  for (; j < dim; ++j) {
+    const float d = a[j] - b[j];
+    tail += d * d;
   }
-  return s;
+  return ((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])) + tail;
 }
 
 constexpr std::size_t kBlock = 2048;  // fixed reduction blocks: results independent of threads
