@@ -112,12 +112,16 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
   }
 
   // ---- Lloyd
-  std::vector<std::uint32_t> label(n, 0);
   const std::size_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<double> bsum(blocks * k * dim), binert(blocks);
   std::vector<std::uint64_t> bcount(blocks * k);
+  // Each pass assigns every point to its nearest centroid (which also gives the
+  // statistics of the current centroids), then stops or moves the centroids:
+  // at most max_iterations moves, so the result's statistics always describe
+  // the centroids returned.
+  const std::uint32_t max_moves = std::max<std::uint32_t>(1, o.max_iterations);
   double prev = std::numeric_limits<double>::infinity();
-  for (std::uint32_t it = 0; it < std::max<std::uint32_t>(1, o.max_iterations); ++it) {
+  for (std::uint32_t it = 0;; ++it) {
     tbb::parallel_for(std::size_t(0), blocks, [&](std::size_t b) {
       double* s = bsum.data() + b * k * dim;
       std::uint64_t* cnt = bcount.data() + b * k;
@@ -127,7 +131,6 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
       for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
         float dd;
         auto l = nearestCentroid(row(i), r.centroids.data(), k, dim, &dd);
-        label[i] = l;
         d2[i] = dd;
         in += dd;
         ++cnt[l];
@@ -145,12 +148,12 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
       for (std::size_t q = 0; q < k * dim; ++q) sum[q] += bsum[b * k * dim + q];
       for (std::size_t c = 0; c < k; ++c) count[c] += bcount[b * k + c];
     }
-    r.iterations = it + 1;
+    r.iterations = std::min(it + 1, max_moves);
     r.inertia = inertia;
     r.cluster_size = count;
     bool converged = prev < std::numeric_limits<double>::infinity() && prev - inertia <= o.tolerance * prev;
     prev = inertia;
-    if (converged) break;
+    if (converged || it == max_moves) break;
     // update; an empty cluster takes the point farthest from its centroid
     std::vector<char> taken(n, 0);
     for (std::size_t c = 0; c < k; ++c) {
@@ -169,18 +172,6 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
         d2[far] = 0.f;
         std::copy_n(row(far), dim, cc);
       }
-    }
-    if (it + 1 == o.max_iterations) {
-      // final assignment statistics for the updated centroids
-      double in = 0;
-      std::fill(count.begin(), count.end(), 0);
-      for (std::size_t i = 0; i < n; ++i) {
-        float dd;
-        ++count[nearestCentroid(row(i), r.centroids.data(), k, dim, &dd)];
-        in += dd;
-      }
-      r.inertia = in;
-      r.cluster_size = count;
     }
   }
   return r;
