@@ -11,7 +11,7 @@ target_link_libraries(semloc_testsupport PUBLIC semloc_core GTest::gtest)
 target_compile_definitions(semloc_testsupport PUBLIC
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SEMLOC_BIN_DIR="${SEMLOC_BIN_DIR}"
-  SEMLOC_KINECT_DIR="${PROJECT_SOURCE_DIR}/../shared/data/kinect")
+  SEMLOC_KINECT_DIR="${PROJECT_SOURCE_DIR}/tests/data/kinect")
 
 foreach(src ${SEMLOC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)

@@ -78,7 +78,6 @@ TEST(Cluster, DictionaryFromDescriptors) {
 // identical whatever the thread count.
 TEST(DetectDescribe, RealKinectFrameDeterministicAcrossThreads) {
   auto frames = semloc::test::kinectFrames();
-  if (frames.empty()) GTEST_SKIP() << "no Kinect frames at " << semloc::test::kinectDir();
   semloc::test::TempDir d("pipeline");
   std::string path = semloc::test::kinectDir() + "/office1.pcd";
   semloc::test::writeText(d / "m.json", R"({"classes":[{"code":"PO"}],"sequences":{"s":[)"

@@ -33,7 +33,6 @@ void expectFailsNaming(const std::string& cmd, const std::string& file, const st
 }  // namespace
 
 TEST(Stages, RealKinectFramesThroughDetectDescribeClusterEncode) {
-  if (kinectFrames().empty()) GTEST_SKIP() << "no Kinect frames at " << kinectDir();
   TempDir d("stages");
   writeKinectManifest(d);
   auto r = run(bin("detect") + " --manifest " + (d / "m.json") + " --sequence s --detector us --param radius=0.06 --out " +

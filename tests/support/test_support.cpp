@@ -53,6 +53,10 @@ std::vector<std::string> kinectFrames() {
   for (const auto& e : fs::directory_iterator(kinectDir(), ec))
     if (e.path().extension() == ".pcd") out.push_back(e.path().string());
   std::sort(out.begin(), out.end());
+  // The frames ship with the repository (tests/data/kinect): a missing one is a
+  // broken checkout, not a reason to skip.
+  if (out.size() != 7) throw std::runtime_error("expected the 7 Kinect frames in " + kinectDir() + ", found " +
+                                                std::to_string(out.size()));
   return out;
 }
 

@@ -32,7 +32,7 @@ RunResult run(const std::string& command);
 /// Path of a built executable (stage or tool), e.g. bin("detect").
 std::string bin(const std::string& name);
 std::string sourceDir();
-/// The real Kinect frames in ../shared/data/kinect (sorted); empty if absent.
+/// The real Kinect frames in tests/data/kinect (sorted).
 std::vector<std::string> kinectFrames();
 std::string kinectDir();
 std::string readText(const std::string& path);
