@@ -1,18 +1,65 @@
-# One library that every stage links. Sources are globbed so that a new
-# plug-in is one file in core/plugins/ and nothing else.
-file(GLOB SEMLOC_CORE_SOURCES CONFIGURE_DEPENDS
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp
-  ${CMAKE_CURRENT_SOURCE_DIR}/plugins/*.cpp)
+# core/: the one library every stage links (semloc_core), built from layers.
+# Each layer is a folder with include/semloc/*.hpp and src/*.cpp, compiled as
+# an OBJECT library that sees only its own headers and those of the layers it
+# names, so a lower layer cannot include a higher one:
+#
+#   base      errors, parameters, registries, hashing, parallel loops, files, progress
+#   io        clouds (PCD), HDF5, the artifact schema, manifests, plug-in interfaces
+#   geometry  normals, search surfaces, range images, ESF
+#   learn     k-means, kernels, folds and validation, metrics, the model artifact
+#   report    score reports, SVG plots
+#   plugins   the registered detectors, features and classifiers
+#   pipeline  the stage-level work behind the executables
+#
+# and outside the core, linked by the executables only:
+#   cli       StageCli (CLI11): option parsing, echo, exit codes
+#
+# Third-party libraries are PRIVATE unless a layer's headers expose them.
+# Sources are globbed: a new plug-in is one file in plugins/src/ and nothing else.
 
-# Shared, so that the plug-ins' static registrations are always linked in.
-add_library(semloc_core SHARED ${SEMLOC_CORE_SOURCES})
-target_include_directories(semloc_core PUBLIC
-  ${CMAKE_CURRENT_SOURCE_DIR}/include ${PCL_INCLUDE_DIRS} ${LIBSVM_INCLUDE_DIR})
-target_include_directories(semloc_core SYSTEM PUBLIC ${HDF5_INCLUDE_DIRS})
-target_compile_definitions(semloc_core PUBLIC ${PCL_DEFINITIONS} ${HDF5_DEFINITIONS}
-  SEMLOC_VERSION="${PROJECT_VERSION}")
+function(semloc_layer name)
+  cmake_parse_arguments(L "" "" "LAYERS;PUBLIC_LIBS;PRIVATE_LIBS" ${ARGN})
+  file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/src/*.cpp)
+  add_library(semloc_${name} OBJECT ${srcs})
+  set_target_properties(semloc_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${name}/include)
+    target_include_directories(semloc_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/${name}/include)
+  endif()
+  list(TRANSFORM L_LAYERS PREPEND semloc_)
+  target_link_libraries(semloc_${name} PUBLIC ${L_LAYERS} ${L_PUBLIC_LIBS} PRIVATE ${L_PRIVATE_LIBS})
+  target_compile_options(semloc_${name} PRIVATE -Wall -Wextra)
+endfunction()
+
+# PCL as an interface target (its CMake config gives variables, not one target).
+add_library(semloc_pcl INTERFACE)
+target_include_directories(semloc_pcl SYSTEM INTERFACE ${PCL_INCLUDE_DIRS})
+target_compile_definitions(semloc_pcl INTERFACE ${PCL_DEFINITIONS})
+target_link_libraries(semloc_pcl INTERFACE ${PCL_LIBRARIES})
+add_library(semloc_hdf5 INTERFACE)
+target_include_directories(semloc_hdf5 SYSTEM INTERFACE ${HDF5_INCLUDE_DIRS})
+target_compile_definitions(semloc_hdf5 INTERFACE ${HDF5_DEFINITIONS})
+target_link_libraries(semloc_hdf5 INTERFACE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES})
+add_library(semloc_libsvm INTERFACE)
+target_include_directories(semloc_libsvm SYSTEM INTERFACE ${LIBSVM_INCLUDE_DIR})
+target_link_libraries(semloc_libsvm INTERFACE ${LIBSVM_LIBRARY})
+
+semloc_layer(base PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS TBB::tbb PkgConfig::XXHASH)
+target_compile_definitions(semloc_base PUBLIC SEMLOC_VERSION="${PROJECT_VERSION}")
+semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5)
+semloc_layer(geometry LAYERS io base)
+semloc_layer(learn LAYERS io base)
+semloc_layer(report LAYERS learn io base)
+semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm)
+semloc_layer(pipeline LAYERS plugins geometry learn io base)
+
+# Shared, so that the plug-ins' static registrations are always linked in and
+# every registry exists once.
+add_library(semloc_core SHARED ${CMAKE_CURRENT_SOURCE_DIR}/version.cpp)
 target_link_libraries(semloc_core PUBLIC
-  ${PCL_LIBRARIES} ${HDF5_LIBRARIES} ${HDF5_CXX_LIBRARIES}
-  nlohmann_json::nlohmann_json TBB::tbb CLI11::CLI11
-  PRIVATE PkgConfig::XXHASH ${LIBSVM_LIBRARY})
-target_compile_options(semloc_core PRIVATE -Wall -Wextra)
+  semloc_base semloc_io semloc_geometry semloc_learn semloc_report semloc_plugins semloc_pipeline)
+
+# The command-line shell of the stages; not part of the core.
+add_library(semloc_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/src/stage.cpp)
+target_include_directories(semloc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
+target_link_libraries(semloc_cli PUBLIC semloc_core CLI11::CLI11 PRIVATE TBB::tbb semloc_pcl)
+target_compile_options(semloc_cli PRIVATE -Wall -Wextra)

@@ -13,20 +13,19 @@ int main(int argc, char** argv) {
   cli.app().add_option("--model", model_path, "model artifact (.h5) from train")->required();
   cli.app().add_option("--histograms", histograms, "histograms artifact (.h5) of the test sequence")->required();
   cli.app().add_option("--out", out, "predictions artifact (.h5) to write")->required();
-  cli.threadsOption();
+  auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
     if (!std::filesystem::is_regular_file(model_path)) semloc::fail(model_path, "no such model file");
     if (!std::filesystem::is_regular_file(histograms)) semloc::fail(histograms, "no such histograms file");
     const semloc::Model model = semloc::readModel(model_path);
-    const semloc::HistogramSet h = semloc::readHistograms(histograms);
     semloc::Provenance prov;
     prov.stage = "classify";
     prov.params = {{"classifier", model.info.classifier},
                    {"classifier_params", model.info.classifier_params},
                    {"fit_info", model.info.fit_info}};
     prov.inputs = semloc::Json::array({semloc::inputRecord(model_path), semloc::inputRecord(histograms)});
-    const auto p = semloc::classifyHistograms(model, model_path, h, histograms, prov);
-    semloc::writePredictions(out, p);
+    semloc::classifySequence(model, model_path, histograms, prov, out, stream);
+    const auto p = semloc::readPredictions(out);  // labels and predictions only: O(frames)
     std::size_t labelled = 0, correct = 0;
     for (std::size_t i = 0; i < p.frames.size(); ++i)
       if (p.frames.label[i] >= 0) {

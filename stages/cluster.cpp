@@ -11,24 +11,21 @@ int main(int argc, char** argv) {
   KMeansOptions o;
   auto& a = cli.app();
   a.add_option("--descriptors", descriptors, "descriptors artifact of the training sequence")->required();
-  a.add_option("-k,--k", o.k, "dictionary size")->capture_default_str()->check(CLI::PositiveNumber);
-  a.add_option("--seed", o.seed, "random seed (seeding and subsampling)")->capture_default_str();
-  a.add_option("--max-iterations", o.max_iterations, "Lloyd iterations at most")->capture_default_str();
+  a.add_option("-k,--k", o.k, "dictionary size")->capture_default_str()->check(StageCli::decimal())->check(CLI::PositiveNumber);
+  a.add_option("--seed", o.seed, "random seed (seeding and subsampling)")->capture_default_str()->check(StageCli::decimal());
+  a.add_option("--max-iterations", o.max_iterations, "Lloyd iterations at most")->capture_default_str()->check(StageCli::decimal());
   a.add_option("--tolerance", o.tolerance, "stop when inertia improves by less than this fraction")
       ->capture_default_str();
   a.add_option("--max-samples", o.max_samples, "cluster a seeded subsample of at most this many descriptors (0 = all)")
-      ->capture_default_str();
+      ->capture_default_str()->check(StageCli::decimal());
   a.add_option("--out", out, "dictionary artifact to write (.h5)")->required();
-  cli.threadsOption();
+  auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
-    auto d = readDescriptors(descriptors);
     Provenance prov{"cluster",
                     {{"k", o.k}, {"seed", o.seed}, {"max_iterations", o.max_iterations}, {"tolerance", o.tolerance},
                      {"max_samples", o.max_samples}}};
     prov.inputs.push_back(inputRecord(descriptors));
-    if (d.count() < o.k)
-      fail(descriptors, "holds " + std::to_string(d.count()) + " descriptors, fewer than k = " + std::to_string(o.k));
-    auto dict = buildDictionary(d, o, prov);
+    auto dict = buildDictionary(descriptors, o, prov, stream);
     writeDictionary(out, dict);
     cli.report("wrote " + out + ": k = " + std::to_string(dict.k) + ", dim " + std::to_string(dict.dim) + ", " +
                std::to_string(dict.samples) + " samples, " + std::to_string(dict.iterations) +

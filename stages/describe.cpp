@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   auto& overrides = cli.paramOption("--param", "feature parameter, repeatable (see above)");
   a.add_option("--normal-param", normal_overrides, "normal estimation parameter, repeatable")
       ->type_name("KEY=VALUE")->take_all();
-  cli.threadsOption();
+  auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
     const auto& info = FeatureRegistry::instance().get(feature);
     auto params = resolveParams(info.params, overrides, "feature " + feature);
@@ -37,10 +37,10 @@ int main(int argc, char** argv) {
       pj["sequence"] = sequence;
       Provenance prov{"describe", pj};
       prov.inputs.push_back(inputRecord(manifest_path));
-      auto h = describeGlobal(m, sequence, feature, params, nparams, prov);
-      writeHistograms(out, h);
-      cli.report("wrote " + out + ": " + std::to_string(h.histograms.rows) + " global descriptors of dimension " +
-                 std::to_string(h.histograms.cols));
+      auto t = describeGlobal(m, sequence, feature, params, nparams, prov, out, stream);
+      cli.report("wrote " + out + ": " + std::to_string(t.descriptors) + " global descriptors of dimension " +
+                 std::to_string(info.make(params)->dim()) + " for " + std::to_string(t.frames) + " frames (" +
+                 std::to_string(t.empty_frames) + " without) (" + formatSeconds(t.seconds) + ")");
       return;
     }
     if (keypoints.empty()) throw Error("local feature " + feature + " needs --keypoints");
@@ -51,13 +51,10 @@ int main(int argc, char** argv) {
       camera = loadManifest(manifest_path).camera;
       prov.inputs.push_back(inputRecord(manifest_path));
     }
-    auto kp = readKeypoints(keypoints);
-    auto d = describeKeypoints(kp, camera, feature, params, nparams, prov);
-    std::uint64_t dropped = 0;
-    for (auto x : d.dropped) dropped += x;
-    writeDescriptors(out, d);
-    cli.report("wrote " + out + ": " + std::to_string(d.count()) + " descriptors of dimension " +
-               std::to_string(d.dim) + " (" + std::to_string(dropped) + " dropped) in " +
-               std::to_string(d.frames.size()) + " frames");
+    auto t = describeKeypoints(keypoints, camera, feature, params, nparams, prov, out, stream);
+    cli.report("wrote " + out + ": " + std::to_string(t.descriptors) + " descriptors of dimension " +
+               std::to_string(info.make(params)->dim()) + " (" + std::to_string(t.dropped) + " of " +
+               std::to_string(t.keypoints) + " keypoints dropped) in " + std::to_string(t.frames) + " frames (" +
+               formatSeconds(t.seconds) + ")");
   });
 }

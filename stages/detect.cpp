@@ -14,16 +14,15 @@ int main(int argc, char** argv) {
   a.add_option("--detector", detector, "keypoint detector (see above)")->capture_default_str();
   a.add_option("--out", out, "keypoints artifact to write (.h5)")->required();
   auto& overrides = cli.paramOption("--param", "detector parameter, repeatable (see above)");
-  cli.threadsOption();
+  auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
     auto params = resolveParams(DetectorRegistry::instance().get(detector).params, overrides, "detector " + detector);
     cli.report("detector " + detector + " " + params.json().dump());
     auto m = loadManifest(manifest_path);
     Provenance prov{"detect", {{"sequence", sequence}, {"detector", detector}, {"detector_params", params.json()}}};
     prov.inputs.push_back(inputRecord(manifest_path));
-    auto kp = detectSequence(m, sequence, detector, params, prov);
-    writeKeypoints(out, kp);
-    cli.report("wrote " + out + ": " + std::to_string(kp.index.size()) + " keypoints in " +
-               std::to_string(kp.frames.size()) + " frames");
+    auto t = detectSequence(m, sequence, detector, params, prov, out, stream);
+    cli.report("wrote " + out + ": " + std::to_string(t.keypoints) + " keypoints in " + std::to_string(t.frames) +
+               " frames (" + formatSeconds(t.seconds) + ")");
   });
 }

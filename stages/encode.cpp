@@ -12,21 +12,15 @@ int main(int argc, char** argv) {
   a.add_option("--descriptors", descriptors, "descriptors artifact of a sequence")->required();
   a.add_option("--dictionary", dictionary, "dictionary artifact from cluster")->required();
   a.add_option("--out", out, "histograms artifact to write (.h5)")->required();
-  cli.threadsOption();
+  auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
-    auto d = readDescriptors(descriptors);
     auto dict = readDictionary(dictionary);
-    if (d.dim != dict.dim || d.feature != dict.feature)
-      fail(dictionary, "is a dictionary of " + dict.feature + " (dim " + std::to_string(dict.dim) + ") but " +
-                           descriptors + " holds " + d.feature + " (dim " + std::to_string(d.dim) + ")");
-    Provenance prov{"encode", {{"k", dict.k}}};
+    Provenance prov{"encode", Json::object()};  // K is the histograms' dim attribute, from the dictionary
     prov.inputs.push_back(inputRecord(descriptors));
     prov.inputs.push_back(inputRecord(dictionary));
-    auto h = encodeHistograms(d, dict, prov);
-    std::size_t empty = 0;
-    for (auto c : h.descriptors) empty += c == 0;
-    writeHistograms(out, h);
-    cli.report("wrote " + out + ": " + std::to_string(h.histograms.rows) + " histograms of " +
-               std::to_string(h.histograms.cols) + " words (" + std::to_string(empty) + " frames without descriptors)");
+    auto t = encodeHistograms(descriptors, dict, prov, out, stream);
+    cli.report("wrote " + out + ": " + std::to_string(t.frames) + " histograms of " + std::to_string(dict.k) +
+               " words from " + std::to_string(t.descriptors) + " descriptors (" + std::to_string(t.empty_frames) +
+               " frames without descriptors) (" + formatSeconds(t.seconds) + ")");
   });
 }

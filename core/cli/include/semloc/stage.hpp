@@ -1,0 +1,57 @@
+#pragma once
+// What every stage main shares: CLI11 parsing, --threads, echo of the resolved
+// options, error reporting and the exit code. A stage main reads:
+//
+//   int main(int argc, char** argv) {
+//     semloc::StageCli cli("detect", "Detect 3D keypoints in every frame of a sequence");
+//     std::string manifest; cli.app().add_option("--manifest", manifest, "...")->required();
+//     return cli.run(argc, argv, [&] { ...one call into core... ; cli.report("wrote ..."); });
+//   }
+#include <CLI/CLI.hpp>
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "semloc/params.hpp"
+#include "semloc/pipeline.hpp"
+#include "semloc/progress.hpp"
+
+namespace semloc {
+
+class StageCli {
+ public:
+  StageCli(std::string name, std::string description);
+  CLI::App& app() { return app_; }
+  /// Adds --threads N (0 = all cores) and returns a reference to the value.
+  int& threadsOption();
+  /// Adds --threads, --in-flight N and --quiet for a streaming stage; the
+  /// returned options carry the stage name as progress prefix (empty with --quiet).
+  StreamOptions& streamOptions();
+  /// Validator for integer options: plain decimals only (CLI11 would read
+  /// "050" as octal 40 and "0x10" as 16).
+  static const CLI::Validator& decimal();
+  /// Adds a repeatable option (e.g. --param) of KEY=VALUE strings.
+  std::vector<std::string>& paramOption(const std::string& flag, const std::string& help);
+  /// Parse, echo every option ("stage: --opt = value"), apply --threads via
+  /// tbb::global_control, silence PCL's per-point warnings, run body. Errors
+  /// (semloc::Error, std::exception) print "stage: error: ..." and give 1;
+  /// CLI errors give CLI11's code.
+  int run(int argc, char** argv, const std::function<void()>& body);
+  /// A result line: "stage: ...".
+  void report(const std::string& line) const;
+  const std::string& name() const { return name_; }
+  /// The resolved options as JSON (for provenance), minus those that never
+  /// change an output (--threads, --in-flight, --quiet).
+  Json optionsJson() const;
+
+ private:
+  std::string name_;
+  CLI::App app_;
+  int threads_ = 0;
+  bool quiet_ = false;
+  StreamOptions stream_;
+  std::vector<std::string> params_;
+};
+
+}  // namespace semloc

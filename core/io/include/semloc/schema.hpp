@@ -1,0 +1,313 @@
+#pragma once
+// THE artifact schema. Every HDF5 file a semloc stage writes is defined here:
+// its kind, dataset names, element types and attributes. docs/artifacts.md
+// explains the same for someone holding only h5py or h5dump; keep them in step.
+//
+// Common to every artifact (root group attributes):
+//   semloc_artifact  string  kind: keypoints | descriptors | dictionary | histograms | model | predictions
+//   semloc_stage     string  executable that wrote it (detect, describe, ...)
+//   semloc_version   string  project version
+//   semloc_params    string  JSON object: the stage's resolved options (no thread count: it never changes output)
+//   semloc_inputs    string  JSON array of {"path", "xxh3_64"} for the files read
+//   semloc_schema    int     schema version (kSchemaVersion)
+//
+// Per-frame artifacts (keypoints, descriptors, histograms, predictions) also hold
+//   /classes/code   string[C]   class codes in index order ("CR", ...)
+//   /classes/name   string[C]   class names ("Corridor", ...)
+//   /frames/id      string[N]   frame ids in sequence order
+//   /frames/cloud   string[N]   cloud path as resolved from the manifest
+//   /frames/label   int32[N]    index into /classes, -1 when unlabeled
+//   root attribute  semloc_sequence  string  sequence name
+// Ragged per-frame data are CSR: a values dataset plus
+//   offsets uint64[N+1], rows of frame i are [offsets[i], offsets[i+1]).
+//
+// Storage (h5io.hpp): every numeric dataset is chunked along its rows (about
+// 512 KiB of raw data per chunk, e.g. 3,971 rows of a 33-bin FPFH, 524 of a
+// 250-bin PFHRGB), filtered with shuffle + deflate(4) + Fletcher32, and
+// extendible along rows. A reader of a frame range [a, b) reads rows
+// [offsets[a], offsets[b]) and touches only the chunks holding them.
+// Stages write per-frame artifacts frame by frame (the *Writer classes below)
+// and read them frame range by frame range (the *Reader classes), so no stage
+// holds a whole sequence's keypoints, descriptors or histograms.
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "semloc/matrix.hpp"
+#include "semloc/params.hpp"
+
+namespace semloc {
+namespace schema {
+
+inline constexpr std::int64_t kSchemaVersion = 2;  // 2: chunked + filtered datasets
+
+// root attributes
+inline constexpr const char* kArtifact = "semloc_artifact";
+inline constexpr const char* kStage = "semloc_stage";
+inline constexpr const char* kVersion = "semloc_version";
+inline constexpr const char* kParams = "semloc_params";
+inline constexpr const char* kInputs = "semloc_inputs";
+inline constexpr const char* kSchema = "semloc_schema";
+inline constexpr const char* kSequence = "semloc_sequence";
+
+// artifact kinds
+inline constexpr const char* kKeypoints = "keypoints";
+inline constexpr const char* kDescriptors = "descriptors";
+inline constexpr const char* kDictionary = "dictionary";
+inline constexpr const char* kHistograms = "histograms";
+inline constexpr const char* kModel = "model";
+inline constexpr const char* kPredictions = "predictions";
+
+// shared groups
+inline constexpr const char* kClasses = "classes";   // code, name
+inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-frame counts)
+
+// keypoints: /keypoints/{offsets uint64[N+1], xyz float32[M,3], index int64[M], response float32[M]}
+//            /frames/count uint64[N]; attribute detector (string)
+// descriptors: /descriptors/{offsets uint64[N+1], values float32[M,D], keypoint int64[M]}
+//            /frames/keypoints uint64[N], /frames/dropped uint32[N]; attributes detector, feature, dim
+// dictionary: /centroids float32[K,D], /cluster_size uint64[K]; attributes feature, detector, k, dim,
+//            seed, iterations, inertia, samples
+// histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
+//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim
+// model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
+//            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
+//            fit_info (JSON), dim, encoding, feature, detector (of the training histograms).
+//            Read and written by semloc/model.hpp.
+//   svm /model: libsvm_model (string: libsvm's own model text, support vectors numbered 1..n_sv),
+//            support_vectors float32[n_sv,D], sv_train_index int64[n_sv], class_index int32[n_labels] (libsvm label order);
+//            attributes gamma, gamma_scale, C, mean_chi2, dim, n_classes, probability
+//   knn /model: train float32[N,D], labels int32[N]; attributes k, distance, dim, n_classes
+// predictions: /predicted int32[N], /scores float32[N,C]; attributes classifier, score_kind
+}  // namespace schema
+
+struct ClassList {
+  std::vector<std::string> code, name;
+  std::size_t size() const { return code.size(); }
+  int index(const std::string& code) const;  // -1 if absent
+};
+
+struct FrameTable {
+  std::vector<std::string> id, cloud;
+  std::vector<std::int32_t> label;
+  std::size_t size() const { return id.size(); }
+};
+
+/// Which stage wrote an artifact and from what.
+struct Provenance {
+  std::string stage;
+  Json params = Json::object();
+  Json inputs = Json::array();  // [{"path":..., "xxh3_64":...}]
+  std::string version;          // filled on write
+};
+
+/// Fields shared by all per-frame artifacts.
+struct SequenceHeader {
+  Provenance prov;
+  std::string sequence;
+  ClassList classes;
+  FrameTable frames;
+};
+
+struct KeypointSet : SequenceHeader {
+  std::string detector;
+  std::vector<std::uint64_t> offsets;   // N+1
+  std::vector<float> xyz;               // M*3
+  std::vector<std::int64_t> index;      // M
+  std::vector<float> response;          // M
+};
+
+/// A descriptors artifact without its values: what a streaming reader holds.
+struct DescriptorHeader : SequenceHeader {
+  std::string detector, feature;
+  std::uint32_t dim = 0;
+  std::vector<std::uint64_t> offsets;   // N+1
+  std::vector<std::uint64_t> keypoints; // N: keypoints the frame had
+  std::vector<std::uint32_t> dropped;   // N: descriptors not written
+  std::uint64_t total() const { return offsets.empty() ? 0 : offsets.back(); }
+};
+
+struct DescriptorSet : DescriptorHeader {
+  std::vector<float> values;            // M*dim
+  std::vector<std::int64_t> keypoint;   // M
+  std::size_t count() const { return keypoint.size(); }
+};
+
+struct Dictionary {
+  Provenance prov;
+  std::string detector, feature;
+  std::uint32_t dim = 0, k = 0;
+  std::vector<float> centroids;         // k*dim
+  std::vector<std::uint64_t> cluster_size;
+  std::uint64_t seed = 0, iterations = 0, samples = 0;
+  double inertia = 0.0;
+};
+
+struct HistogramSet : SequenceHeader {
+  std::string encoding;                 // "bow" or "global"
+  std::string detector, feature;
+  Matrix histograms;                    // N x dim
+  std::vector<std::uint64_t> descriptors; // N: local descriptors that voted (1 for global)
+};
+
+struct PredictionArtifact : SequenceHeader {
+  std::string classifier;
+  PredictionSet predictions;            // label N, scores N x C
+};
+
+// ------------------------------------------------------------ read / write
+// Writers are atomic (see H5Writer). Readers check the artifact kind, the
+// schema version and every size relation, and throw semloc::Error naming the
+// file and what is wrong.
+// Whole-artifact readers and writers (tests, small data); the stages stream
+// with the classes below.
+void writeKeypoints(const std::string& path, const KeypointSet& k);
+KeypointSet readKeypoints(const std::string& path);
+void writeDescriptors(const std::string& path, const DescriptorSet& d);
+DescriptorSet readDescriptors(const std::string& path);
+void writeDictionary(const std::string& path, const Dictionary& d);
+Dictionary readDictionary(const std::string& path);
+void writeHistograms(const std::string& path, const HistogramSet& h);
+HistogramSet readHistograms(const std::string& path);
+void writePredictions(const std::string& path, const PredictionArtifact& p);
+PredictionArtifact readPredictions(const std::string& path);
+
+// ------------------------------------------------------------ streaming
+class H5Writer;
+class H5Reader;
+class H5RowWriter;
+
+/// Writes a keypoints artifact frame by frame, in sequence order.
+class KeypointWriter {
+ public:
+  KeypointWriter(const std::string& path, const SequenceHeader& h, const std::string& detector);
+  ~KeypointWriter();
+  void append(const std::vector<float>& xyz, const std::vector<std::int64_t>& index,
+              const std::vector<float>& response);  // the next frame's keypoints
+  void commit();                                    // after the last frame
+  std::uint64_t total() const { return offsets_.back(); }
+
+ private:
+  std::unique_ptr<H5Writer> w_;
+  std::unique_ptr<H5RowWriter> xyz_, index_, response_;
+  std::vector<std::uint64_t> offsets_{0};
+  std::size_t frames_;
+};
+
+/// Reads a keypoints artifact frame by frame.
+class KeypointReader {
+ public:
+  explicit KeypointReader(const std::string& path);
+  ~KeypointReader();
+  const KeypointSet& header() const { return h_; }  // everything but xyz, index, response
+  std::size_t frames() const { return h_.frames.size(); }
+  /// keypoints of frame i
+  void frame(std::size_t i, std::vector<float>& xyz, std::vector<std::int64_t>& index,
+             std::vector<float>& response) const;
+  const std::string& path() const;
+
+ private:
+  std::unique_ptr<H5Reader> r_;
+  KeypointSet h_;
+};
+
+/// Writes a descriptors artifact frame by frame, in sequence order.
+class DescriptorWriter {
+ public:
+  /// h: header fields (frames, classes, provenance, detector, feature, dim);
+  /// its offsets/keypoints/dropped are ignored and built by append().
+  DescriptorWriter(const std::string& path, const DescriptorHeader& h);
+  ~DescriptorWriter();
+  /// The next frame: its descriptors (values: rows x dim), the index of each
+  /// one's keypoint, the keypoints the frame had and how many were dropped.
+  void append(const std::vector<float>& values, const std::vector<std::int64_t>& keypoint,
+              std::uint64_t keypoints, std::uint32_t dropped);
+  void commit();
+  std::uint64_t total() const { return offsets_.back(); }
+
+ private:
+  std::unique_ptr<H5Writer> w_;
+  std::unique_ptr<H5RowWriter> values_, keypoint_;
+  std::vector<std::uint64_t> offsets_{0}, keypoints_;
+  std::vector<std::uint32_t> dropped_;
+  std::size_t frames_;
+  std::uint32_t dim_;
+};
+
+/// Reads a descriptors artifact frame range by frame range.
+class DescriptorReader {
+ public:
+  explicit DescriptorReader(const std::string& path);
+  ~DescriptorReader();
+  const DescriptorHeader& header() const { return h_; }
+  std::size_t frames() const { return h_.frames.size(); }
+  /// Appends the descriptors of frames [a, b) (rows offsets[a]..offsets[b]).
+  void read(std::size_t a, std::size_t b, std::vector<float>& values,
+            std::vector<std::int64_t>* keypoint = nullptr) const;
+  /// Appends descriptor rows [r0, r1) whatever their frames.
+  void readRows(std::uint64_t r0, std::uint64_t r1, std::vector<float>& values) const;
+  const std::string& path() const;
+
+ private:
+  std::unique_ptr<H5Reader> r_;
+  DescriptorHeader h_;
+};
+
+/// Writes a histograms artifact row by row (one row per frame, in order).
+class HistogramWriter {
+ public:
+  /// h: header, encoding, detector, feature; h.histograms.cols = dim (no rows needed).
+  HistogramWriter(const std::string& path, const HistogramSet& h);
+  ~HistogramWriter();
+  void append(const float* row, std::uint64_t descriptors);
+  void commit();
+
+ private:
+  std::unique_ptr<H5Writer> w_;
+  std::unique_ptr<H5RowWriter> rows_;
+  std::vector<std::uint64_t> descriptors_;
+  std::size_t frames_, dim_;
+};
+
+/// Reads a histograms artifact block of rows by block of rows.
+class HistogramReader {
+ public:
+  explicit HistogramReader(const std::string& path);
+  ~HistogramReader();
+  const HistogramSet& header() const { return h_; }  // histograms.rows/cols set, data empty
+  /// Rows [a, b) as a matrix.
+  Matrix rows(std::size_t a, std::size_t b) const;
+  const std::string& path() const;
+
+ private:
+  std::unique_ptr<H5Reader> r_;
+  HistogramSet h_;
+};
+
+/// Writes a predictions artifact block by block.
+class PredictionWriter {
+ public:
+  PredictionWriter(const std::string& path, const SequenceHeader& h, const std::string& classifier);
+  ~PredictionWriter();
+  void append(const PredictionSet& p);  // the next rows (all with the same score_kind)
+  void commit();
+
+ private:
+  std::unique_ptr<H5Writer> w_;
+  std::unique_ptr<H5RowWriter> predicted_, scores_;
+  std::size_t frames_, classes_, rows_ = 0;
+  std::string score_kind_;
+};
+
+/// Kind of an existing artifact (value of semloc_artifact), error if not one.
+std::string artifactKind(const std::string& path);
+
+// low-level pieces used by the model writer/reader and tests
+class H5Group;
+void writeProvenance(H5Group& root, const char* kind, const Provenance& p);
+Provenance readProvenance(const H5Group& root, const char* expected_kind);
+void writeHeader(H5Group& root, const SequenceHeader& h);
+void readHeader(const H5Group& root, SequenceHeader& h);
+
+}  // namespace semloc

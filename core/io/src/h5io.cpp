@@ -1,0 +1,511 @@
+#include "semloc/h5io.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <algorithm>
+#include <cstring>
+#include <numeric>
+
+#include "semloc/error.hpp"
+
+namespace semloc {
+
+namespace {
+
+struct QuietHdf5 {
+  QuietHdf5() { H5::Exception::dontPrint(); }
+};
+const QuietHdf5 quiet_hdf5;
+
+template <class T> const H5::PredType& memType();
+template <> const H5::PredType& memType<float>() { return H5::PredType::NATIVE_FLOAT; }
+template <> const H5::PredType& memType<double>() { return H5::PredType::NATIVE_DOUBLE; }
+template <> const H5::PredType& memType<std::int32_t>() { return H5::PredType::NATIVE_INT32; }
+template <> const H5::PredType& memType<std::int64_t>() { return H5::PredType::NATIVE_INT64; }
+template <> const H5::PredType& memType<std::uint32_t>() { return H5::PredType::NATIVE_UINT32; }
+template <> const H5::PredType& memType<std::uint64_t>() { return H5::PredType::NATIVE_UINT64; }
+// file types: little-endian IEEE / two's complement, independent of the writer
+template <class T> const H5::PredType& fileType();
+template <> const H5::PredType& fileType<float>() { return H5::PredType::IEEE_F32LE; }
+template <> const H5::PredType& fileType<double>() { return H5::PredType::IEEE_F64LE; }
+template <> const H5::PredType& fileType<std::int32_t>() { return H5::PredType::STD_I32LE; }
+template <> const H5::PredType& fileType<std::int64_t>() { return H5::PredType::STD_I64LE; }
+template <> const H5::PredType& fileType<std::uint32_t>() { return H5::PredType::STD_U32LE; }
+template <> const H5::PredType& fileType<std::uint64_t>() { return H5::PredType::STD_U64LE; }
+
+H5::StrType vlenString() {
+  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+  t.setCset(H5T_CSET_UTF8);
+  return t;
+}
+
+/// Dataset creation properties: no timestamps, so equal content = equal bytes.
+H5::DSetCreatPropList datasetProps() {
+  H5::DSetCreatPropList p;
+  H5Pset_obj_track_times(p.getId(), false);
+  return p;
+}
+
+/// The message of a failed read: almost always a chunk whose Fletcher32
+/// checksum does not match (damaged bytes) or a truncated file.
+std::string damaged(const H5::Exception& e) {
+  return "cannot read dataset: damaged data (checksum mismatch or truncated file; " + e.getDetailMsg() + ")";
+}
+
+H5::DataSpace simpleSpace(const std::vector<hsize_t>& dims) {
+  return H5::DataSpace(static_cast<int>(dims.size()), dims.data());
+}
+
+}  // namespace
+
+std::string H5Group::child(const std::string& name) const {
+  return (path_ == "/" ? "/" : path_ + "/") + name;
+}
+
+void H5Group::fail(const std::string& name, const std::string& what) const {
+  semloc::fail(file_, (name.empty() ? path_ : child(name)) + ": " + what);
+}
+
+H5Group H5Group::group(const std::string& name) {
+  hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+  H5Pset_obj_track_times(gcpl, false);
+  hid_t id = H5Gcreate2(g_.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+  H5Pclose(gcpl);
+  if (id < 0) fail(name, "cannot create group");
+  H5::Group g(id);
+  H5Gclose(id);  // H5::Group(id) took its own reference
+  return H5Group(g, file_, child(name));
+}
+
+H5Group H5Group::openGroup(const std::string& name) const {
+  if (!has(name)) fail(name, "missing group");
+  try {
+    return H5Group(g_.openGroup(name), file_, child(name));
+  } catch (const H5::Exception&) {
+    fail(name, "not a group");
+  }
+}
+
+bool H5Group::has(const std::string& name) const {
+  return H5Lexists(g_.getId(), name.c_str(), H5P_DEFAULT) > 0;
+}
+
+namespace {
+
+template <class T> H5Elem elemOf();
+template <> H5Elem elemOf<float>() { return H5Elem::F32; }
+template <> H5Elem elemOf<double>() { return H5Elem::F64; }
+template <> H5Elem elemOf<std::int32_t>() { return H5Elem::I32; }
+template <> H5Elem elemOf<std::int64_t>() { return H5Elem::I64; }
+template <> H5Elem elemOf<std::uint32_t>() { return H5Elem::U32; }
+template <> H5Elem elemOf<std::uint64_t>() { return H5Elem::U64; }
+
+template <class T>
+void writeVec(H5Group& self, const std::string& name, const std::vector<T>& v, std::vector<hsize_t> dims) {
+  if (dims.empty()) dims = {static_cast<hsize_t>(v.size())};
+  hsize_t n = std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>());
+  if (n != v.size()) self.fail(name, "internal: shape does not match data size");
+  H5RowWriter w(self, name, elemOf<T>(), std::vector<hsize_t>(dims.begin() + 1, dims.end()), dims[0]);
+  if (dims[0] > 0) w.append(v.data(), dims[0]);
+  w.finish();
+}
+
+template <class T>
+void readVec(const H5::Group& g, const H5Group& self, const std::string& name, std::vector<T>& v,
+             std::vector<hsize_t>* dims_out) {
+  if (!self.has(name)) self.fail(name, "missing dataset");
+  try {
+    H5::DataSet ds = g.openDataSet(name);
+    H5::DataSpace sp = ds.getSpace();
+    int rank = sp.getSimpleExtentNdims();
+    std::vector<hsize_t> dims(rank);
+    sp.getSimpleExtentDims(dims.data());
+    H5T_class_t cls = ds.getTypeClass();
+    bool want_float = std::is_floating_point_v<T>;
+    if ((cls == H5T_FLOAT) != want_float || (cls != H5T_FLOAT && cls != H5T_INTEGER))
+      self.fail(name, "unexpected element type");
+    hsize_t n = std::accumulate(dims.begin(), dims.end(), hsize_t{1}, std::multiplies<>());
+    v.resize(n);
+    if (n > 0) ds.read(v.data(), memType<T>());
+    if (dims_out) *dims_out = dims;
+  } catch (const H5::Exception& e) {
+    self.fail(name, damaged(e));
+  }
+}
+
+}  // namespace
+
+#define SEMLOC_H5_VEC(T)                                                                        \
+  void H5Group::write(const std::string& name, const std::vector<T>& v, std::vector<hsize_t> d) { \
+    writeVec(*this, name, v, std::move(d));                                                      \
+  }                                                                                              \
+  void H5Group::read(const std::string& name, std::vector<T>& v, std::vector<hsize_t>* d) const { \
+    readVec(g_, *this, name, v, d);                                                              \
+  }
+SEMLOC_H5_VEC(float)
+SEMLOC_H5_VEC(double)
+SEMLOC_H5_VEC(std::int32_t)
+SEMLOC_H5_VEC(std::int64_t)
+SEMLOC_H5_VEC(std::uint32_t)
+SEMLOC_H5_VEC(std::uint64_t)
+#undef SEMLOC_H5_VEC
+
+void H5Group::write(const std::string& name, const std::vector<std::string>& v) {
+  std::vector<const char*> ptrs;
+  ptrs.reserve(v.size());
+  for (const auto& s : v) ptrs.push_back(s.c_str());
+  try {
+    auto t = vlenString();
+    H5::DataSet ds = g_.createDataSet(name, t, simpleSpace({v.size()}), datasetProps());
+    if (!v.empty()) ds.write(ptrs.data(), t);
+  } catch (const H5::Exception& e) {
+    fail(name, "cannot write strings (" + e.getDetailMsg() + ")");
+  }
+}
+
+void H5Group::writeString(const std::string& name, const std::string& s) {
+  try {
+    auto t = vlenString();
+    H5::DataSet ds = g_.createDataSet(name, t, H5::DataSpace(H5S_SCALAR), datasetProps());
+    const char* p = s.c_str();
+    ds.write(&p, t);
+  } catch (const H5::Exception& e) {
+    fail(name, "cannot write string (" + e.getDetailMsg() + ")");
+  }
+}
+
+void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
+  if (!has(name)) fail(name, "missing dataset");
+  try {
+    H5::DataSet ds = g_.openDataSet(name);
+    if (ds.getTypeClass() != H5T_STRING) fail(name, "expected strings");
+    H5::DataSpace sp = ds.getSpace();
+    if (sp.getSimpleExtentNdims() != 1) fail(name, "expected a 1-D string array");
+    hsize_t n = 0;
+    sp.getSimpleExtentDims(&n);
+    auto t = vlenString();
+    std::vector<char*> ptrs(n, nullptr);
+    v.clear();
+    if (n == 0) return;
+    ds.read(ptrs.data(), t);
+    for (char* p : ptrs) v.emplace_back(p ? p : "");
+    H5Dvlen_reclaim(t.getId(), sp.getId(), H5P_DEFAULT, ptrs.data());
+  } catch (const H5::Exception& e) {
+    fail(name, "cannot read strings (" + e.getDetailMsg() + ")");
+  }
+}
+
+std::string H5Group::readString(const std::string& name) const {
+  if (!has(name)) fail(name, "missing dataset");
+  try {
+    H5::DataSet ds = g_.openDataSet(name);
+    if (ds.getTypeClass() != H5T_STRING) fail(name, "expected a string");
+    std::string out;
+    ds.read(out, ds.getStrType());
+    return out;
+  } catch (const H5::Exception& e) {
+    fail(name, "cannot read string (" + e.getDetailMsg() + ")");
+  }
+}
+
+std::vector<hsize_t> H5Group::dims(const std::string& name) const {
+  if (!has(name)) fail(name, "missing dataset");
+  H5::DataSpace sp = g_.openDataSet(name).getSpace();
+  std::vector<hsize_t> d(sp.getSimpleExtentNdims());
+  sp.getSimpleExtentDims(d.data());
+  return d;
+}
+
+namespace {
+
+template <class T>
+void readRowsImpl(const H5::Group& g, const H5Group& self, const std::string& name, hsize_t begin, hsize_t end,
+                  std::vector<T>& v) {
+  if (!self.has(name)) self.fail(name, "missing dataset");
+  try {
+    H5::DataSet ds = g.openDataSet(name);
+    H5::DataSpace sp = ds.getSpace();
+    const int rank = sp.getSimpleExtentNdims();
+    if (rank < 1) self.fail(name, "expected an array");
+    std::vector<hsize_t> dims(rank);
+    sp.getSimpleExtentDims(dims.data());
+    if (begin > end || end > dims[0])
+      self.fail(name, "rows [" + std::to_string(begin) + ", " + std::to_string(end) + ") outside its " +
+                          std::to_string(dims[0]) + " rows");
+    const H5T_class_t cls = ds.getTypeClass();
+    if ((cls == H5T_FLOAT) != std::is_floating_point_v<T> || (cls != H5T_FLOAT && cls != H5T_INTEGER))
+      self.fail(name, "unexpected element type");
+    hsize_t row = 1;
+    for (int i = 1; i < rank; ++i) row *= dims[i];
+    const std::size_t old = v.size();
+    v.resize(old + (end - begin) * row);
+    if (end == begin) return;
+    std::vector<hsize_t> start(rank, 0), count(dims);
+    start[0] = begin;
+    count[0] = end - begin;
+    sp.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+    H5::DataSpace mem(rank, count.data());
+    ds.read(v.data() + old, memType<T>(), mem, sp);
+  } catch (const H5::Exception& e) {
+    self.fail(name, damaged(e));
+  }
+}
+
+const H5::PredType& memOf(H5Elem e) {
+  switch (e) {
+    case H5Elem::F32: return memType<float>();
+    case H5Elem::F64: return memType<double>();
+    case H5Elem::I32: return memType<std::int32_t>();
+    case H5Elem::I64: return memType<std::int64_t>();
+    case H5Elem::U32: return memType<std::uint32_t>();
+    case H5Elem::U64: return memType<std::uint64_t>();
+  }
+  return memType<float>();
+}
+const H5::PredType& fileOf(H5Elem e) {
+  switch (e) {
+    case H5Elem::F32: return fileType<float>();
+    case H5Elem::F64: return fileType<double>();
+    case H5Elem::I32: return fileType<std::int32_t>();
+    case H5Elem::I64: return fileType<std::int64_t>();
+    case H5Elem::U32: return fileType<std::uint32_t>();
+    case H5Elem::U64: return fileType<std::uint64_t>();
+  }
+  return fileType<float>();
+}
+
+constexpr std::size_t kChunkBytes = 512 * 1024;  // uncompressed bytes per chunk (target)
+constexpr int kDeflateLevel = 4;
+
+}  // namespace
+
+void H5Group::readRows(const std::string& name, hsize_t b, hsize_t e, std::vector<float>& v) const {
+  readRowsImpl(g_, *this, name, b, e, v);
+}
+void H5Group::readRows(const std::string& name, hsize_t b, hsize_t e, std::vector<std::int64_t>& v) const {
+  readRowsImpl(g_, *this, name, b, e, v);
+}
+void H5Group::readRows(const std::string& name, hsize_t b, hsize_t e, std::vector<std::int32_t>& v) const {
+  readRowsImpl(g_, *this, name, b, e, v);
+}
+
+hsize_t chunkRows(std::size_t row_bytes, hsize_t rows_hint) {
+  hsize_t rows = std::max<hsize_t>(1, kChunkBytes / std::max<std::size_t>(1, row_bytes));
+  if (rows_hint > 0) rows = std::min(rows, rows_hint);
+  return rows;
+}
+
+H5RowWriter::H5RowWriter(H5Group& g, const std::string& name, H5Elem elem, std::vector<hsize_t> row_shape,
+                         hsize_t rows_hint)
+    : g_(&g), name_(name), mem_(memOf(elem)), row_shape_(std::move(row_shape)) {
+  for (auto d : row_shape_) row_elems_ *= d;
+  if (row_elems_ == 0) fail("internal: a row must hold at least one element");
+  elem_size_ = mem_.getSize();
+  chunk_ = chunkRows(row_elems_ * elem_size_, rows_hint);
+  std::vector<hsize_t> dims{0}, maxdims{H5S_UNLIMITED}, chunk{chunk_};
+  for (auto d : row_shape_) {
+    dims.push_back(d);
+    maxdims.push_back(d);
+    chunk.push_back(d);
+  }
+  try {
+    H5::DSetCreatPropList p = datasetProps();
+    p.setChunk(static_cast<int>(chunk.size()), chunk.data());
+    p.setShuffle();
+    p.setDeflate(kDeflateLevel);
+    p.setFletcher32();
+    H5::DataSpace space(static_cast<int>(dims.size()), dims.data(), maxdims.data());
+    ds_ = g.g_.createDataSet(name, fileOf(elem), space, p);
+  } catch (const H5::Exception& e) {
+    fail("cannot create dataset (" + e.getDetailMsg() + ")");
+  }
+  buf_.resize(chunk_ * row_elems_ * elem_size_);
+}
+
+H5RowWriter::~H5RowWriter() = default;
+
+void H5RowWriter::fail(const std::string& what) const { g_->fail(name_, what); }
+
+void H5RowWriter::append(const void* data, std::size_t rows) {
+  if (finished_) fail("internal: append after finish");
+  const auto* src = static_cast<const unsigned char*>(data);
+  const std::size_t row_bytes = row_elems_ * elem_size_;
+  while (rows > 0) {
+    const hsize_t take = std::min<hsize_t>(rows, chunk_ - buffered_);
+    std::memcpy(buf_.data() + buffered_ * row_bytes, src, take * row_bytes);
+    buffered_ += take;
+    src += take * row_bytes;
+    rows -= take;
+    if (buffered_ == chunk_) flushChunk(chunk_);
+  }
+}
+
+void H5RowWriter::flushChunk(hsize_t nrows) {
+  if (nrows == 0) return;
+  try {
+    std::vector<hsize_t> size{written_ + nrows}, start{written_}, count{nrows};
+    for (auto d : row_shape_) {
+      size.push_back(d);
+      start.push_back(0);
+      count.push_back(d);
+    }
+    ds_.extend(size.data());
+    H5::DataSpace fsp = ds_.getSpace();
+    fsp.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+    H5::DataSpace msp(static_cast<int>(count.size()), count.data());
+    ds_.write(buf_.data(), mem_, msp, fsp);
+  } catch (const H5::Exception& e) {
+    fail("cannot write dataset (disk full? " + e.getDetailMsg() + ")");
+  }
+  written_ += nrows;
+  buffered_ = 0;
+}
+
+void H5RowWriter::finish() {
+  if (finished_) return;
+  flushChunk(buffered_);
+  finished_ = true;
+  try {
+    ds_.close();
+  } catch (const H5::Exception& e) {
+    fail("cannot write dataset (disk full? " + e.getDetailMsg() + ")");
+  }
+}
+
+// ------------------------------------------------------------------ attributes
+
+void H5Group::attr(const std::string& name, const std::string& v) {
+  try {
+    auto t = vlenString();
+    H5::Attribute a = g_.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
+    a.write(t, v);
+  } catch (const H5::Exception& e) {
+    fail("@" + name, "cannot write attribute (" + e.getDetailMsg() + ")");
+  }
+}
+
+void H5Group::attr(const std::string& name, std::int64_t v) {
+  try {
+    H5::Attribute a = g_.createAttribute(name, H5::PredType::STD_I64LE, H5::DataSpace(H5S_SCALAR));
+    a.write(H5::PredType::NATIVE_INT64, &v);
+  } catch (const H5::Exception& e) {
+    fail("@" + name, "cannot write attribute (" + e.getDetailMsg() + ")");
+  }
+}
+
+void H5Group::attr(const std::string& name, double v) {
+  try {
+    H5::Attribute a = g_.createAttribute(name, H5::PredType::IEEE_F64LE, H5::DataSpace(H5S_SCALAR));
+    a.write(H5::PredType::NATIVE_DOUBLE, &v);
+  } catch (const H5::Exception& e) {
+    fail("@" + name, "cannot write attribute (" + e.getDetailMsg() + ")");
+  }
+}
+
+bool H5Group::hasAttr(const std::string& name) const { return g_.attrExists(name); }
+
+std::string H5Group::attrString(const std::string& name) const {
+  if (!hasAttr(name)) fail("@" + name, "missing attribute");
+  try {
+    H5::Attribute a = g_.openAttribute(name);
+    if (a.getTypeClass() != H5T_STRING) fail("@" + name, "expected a string attribute");
+    std::string out;
+    a.read(a.getStrType(), out);
+    return out;
+  } catch (const H5::Exception& e) {
+    fail("@" + name, "cannot read attribute (" + e.getDetailMsg() + ")");
+  }
+}
+
+std::int64_t H5Group::attrInt(const std::string& name) const {
+  if (!hasAttr(name)) fail("@" + name, "missing attribute");
+  try {
+    H5::Attribute a = g_.openAttribute(name);
+    if (a.getTypeClass() != H5T_INTEGER) fail("@" + name, "expected an integer attribute");
+    std::int64_t v = 0;
+    a.read(H5::PredType::NATIVE_INT64, &v);
+    return v;
+  } catch (const H5::Exception& e) {
+    fail("@" + name, "cannot read attribute (" + e.getDetailMsg() + ")");
+  }
+}
+
+double H5Group::attrDouble(const std::string& name) const {
+  if (!hasAttr(name)) fail("@" + name, "missing attribute");
+  try {
+    H5::Attribute a = g_.openAttribute(name);
+    if (a.getTypeClass() != H5T_FLOAT && a.getTypeClass() != H5T_INTEGER)
+      fail("@" + name, "expected a numeric attribute");
+    double v = 0;
+    a.read(H5::PredType::NATIVE_DOUBLE, &v);
+    return v;
+  } catch (const H5::Exception& e) {
+    fail("@" + name, "cannot read attribute (" + e.getDetailMsg() + ")");
+  }
+}
+
+// ------------------------------------------------------------------ files
+
+H5Writer::H5Writer(std::string path) : path_(std::move(path)) {
+  tmp_ = tempPathFor(path_);
+  hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
+  H5Pset_obj_track_times(fcpl, false);
+  fid_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  H5Pclose(fcpl);
+  if (fid_ < 0) {
+    std::remove(tmp_.c_str());
+    semloc::fail(path_, "cannot create (folder not writable or disk full?)");
+  }
+  hid_t gid = H5Gopen2(fid_, "/", H5P_DEFAULT);
+  if (gid < 0) {
+    H5Fclose(fid_);
+    fid_ = -1;
+    std::remove(tmp_.c_str());
+    semloc::fail(path_, "cannot open the root group of a new file");
+  }
+  H5::Group g(gid);
+  H5Gclose(gid);  // H5::Group(id) took its own reference
+  root_ = std::make_unique<H5Group>(g, path_, "/");
+}
+
+H5Writer::~H5Writer() {
+  if (committed_) return;
+  root_.reset();
+  if (fid_ >= 0) H5Fclose(fid_);  // errors ignored: the file is discarded
+  fid_ = -1;
+  std::remove(tmp_.c_str());
+}
+
+void H5Writer::commit() {
+  root_.reset();
+  const bool flushed = H5Fflush(fid_, H5F_SCOPE_GLOBAL) >= 0;
+  const bool closed = H5Fclose(fid_) >= 0;
+  fid_ = -1;  // never closed twice, even when closing failed
+  if (!flushed || !closed) {
+    std::remove(tmp_.c_str());
+    semloc::fail(path_, "cannot finish writing (disk full?)");
+  }
+  commitTemp(tmp_, path_);
+  committed_ = true;
+}
+
+H5Reader::H5Reader(std::string path) : path_(std::move(path)) {
+  if (!std::filesystem::exists(path_)) semloc::fail(path_, "no such file");
+  if (H5Fis_hdf5(path_.c_str()) <= 0) semloc::fail(path_, "not an HDF5 file");
+  try {
+    // frame-range reads touch each chunk once; an 8 MiB chunk cache keeps the
+    // chunk shared by two consecutive ranges decoded once
+    H5::FileAccPropList fapl;
+    fapl.setCache(0, 521, 8 * 1024 * 1024, 0.75);
+    file_ = std::make_unique<H5::H5File>(path_, H5F_ACC_RDONLY, H5::FileCreatPropList::DEFAULT, fapl);
+    root_ = std::make_unique<H5Group>(file_->openGroup("/"), path_, "/");
+  } catch (const H5::Exception& e) {
+    semloc::fail(path_, "cannot open: truncated or damaged HDF5 file (" + e.getDetailMsg() + ")");
+  }
+}
+
+}  // namespace semloc

@@ -1,0 +1,478 @@
+#include "semloc/schema.hpp"
+
+#include <algorithm>
+
+#include "semloc/error.hpp"
+#include "semloc/h5io.hpp"
+#include "semloc/plugins.hpp"
+
+namespace semloc {
+
+int ClassList::index(const std::string& c) const {
+  auto it = std::find(code.begin(), code.end(), c);
+  return it == code.end() ? -1 : static_cast<int>(it - code.begin());
+}
+
+void writeProvenance(H5Group& root, const char* kind, const Provenance& p) {
+  root.attr(schema::kArtifact, kind);
+  root.attr(schema::kSchema, schema::kSchemaVersion);
+  root.attr(schema::kStage, p.stage);
+  root.attr(schema::kVersion, SEMLOC_VERSION);
+  root.attr(schema::kParams, p.params.dump());
+  root.attr(schema::kInputs, p.inputs.dump());
+}
+
+Provenance readProvenance(const H5Group& root, const char* expected_kind) {
+  if (!root.hasAttr(schema::kArtifact))
+    semloc::fail(root.file(), "not a semloc artifact (no semloc_artifact attribute)");
+  std::string kind = root.attrString(schema::kArtifact);
+  if (kind != expected_kind)
+    semloc::fail(root.file(), "is a '" + kind + "' artifact, expected '" + expected_kind + "'");
+  auto version = root.attrInt(schema::kSchema);
+  if (version != schema::kSchemaVersion)
+    semloc::fail(root.file(), "schema version " + std::to_string(version) + ", this semloc reads " +
+                                  std::to_string(schema::kSchemaVersion));
+  Provenance p;
+  p.stage = root.attrString(schema::kStage);
+  p.version = root.attrString(schema::kVersion);
+  try {
+    p.params = Json::parse(root.attrString(schema::kParams));
+    p.inputs = Json::parse(root.attrString(schema::kInputs));
+  } catch (const Json::exception& e) {
+    semloc::fail(root.file(), std::string("bad JSON in provenance attributes: ") + e.what());
+  }
+  return p;
+}
+
+std::string artifactKind(const std::string& path) {
+  H5Reader r(path);
+  if (!r.root().hasAttr(schema::kArtifact))
+    semloc::fail(path, "not a semloc artifact (no semloc_artifact attribute)");
+  return r.root().attrString(schema::kArtifact);
+}
+
+void writeHeader(H5Group& root, const SequenceHeader& h) {
+  root.attr(schema::kSequence, h.sequence);
+  auto c = root.group(schema::kClasses);
+  c.write("code", h.classes.code);
+  c.write("name", h.classes.name);
+  auto f = root.group(schema::kFrames);
+  f.write("id", h.frames.id);
+  f.write("cloud", h.frames.cloud);
+  f.write("label", h.frames.label);
+}
+
+void readHeader(const H5Group& root, SequenceHeader& h) {
+  h.sequence = root.attrString(schema::kSequence);
+  auto c = root.openGroup(schema::kClasses);
+  c.read("code", h.classes.code);
+  c.read("name", h.classes.name);
+  if (h.classes.code.size() != h.classes.name.size()) c.fail("", "code and name differ in length");
+  auto f = root.openGroup(schema::kFrames);
+  f.read("id", h.frames.id);
+  f.read("cloud", h.frames.cloud);
+  f.read("label", h.frames.label);
+  std::size_t n = h.frames.id.size();
+  if (h.frames.cloud.size() != n || h.frames.label.size() != n)
+    f.fail("", "id, cloud and label differ in length");
+  for (auto l : h.frames.label)
+    if (l < -1 || l >= static_cast<int>(h.classes.size())) f.fail("label", "label outside the class list");
+}
+
+namespace {
+
+void checkOffsets(const H5Group& g, const std::vector<std::uint64_t>& off, std::size_t frames,
+                  std::size_t rows) {
+  if (off.size() != frames + 1) g.fail("offsets", "expected " + std::to_string(frames + 1) + " entries");
+  if (off.front() != 0 || off.back() != rows) g.fail("offsets", "do not span the values");
+  for (std::size_t i = 0; i + 1 < off.size(); ++i)
+    if (off[i] > off[i + 1]) g.fail("offsets", "not non-decreasing");
+}
+
+template <class T>
+void expectSize(const H5Group& g, const std::string& name, const std::vector<T>& v, std::size_t n) {
+  if (v.size() != n) g.fail(name, "has " + std::to_string(v.size()) + " values, expected " + std::to_string(n));
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------ keypoints
+KeypointWriter::KeypointWriter(const std::string& path, const SequenceHeader& h, const std::string& detector)
+    : w_(std::make_unique<H5Writer>(path)), frames_(h.frames.size()) {
+  auto& root = w_->root();
+  writeProvenance(root, schema::kKeypoints, h.prov);
+  writeHeader(root, h);
+  root.attr("detector", detector);
+  auto g = root.group("keypoints");
+  xyz_ = std::make_unique<H5RowWriter>(g, "xyz", H5Elem::F32, std::vector<hsize_t>{3});
+  index_ = std::make_unique<H5RowWriter>(g, "index", H5Elem::I64, std::vector<hsize_t>{});
+  response_ = std::make_unique<H5RowWriter>(g, "response", H5Elem::F32, std::vector<hsize_t>{});
+}
+
+KeypointWriter::~KeypointWriter() = default;
+
+void KeypointWriter::append(const std::vector<float>& xyz, const std::vector<std::int64_t>& index,
+                            const std::vector<float>& response) {
+  if (offsets_.size() > frames_) throw Error("internal: more frames appended than the sequence has");
+  if (xyz.size() != 3 * index.size() || response.size() != index.size())
+    throw Error("internal: inconsistent keypoint arrays");
+  xyz_->append(xyz);
+  index_->append(index);
+  response_->append(response);
+  offsets_.push_back(offsets_.back() + index.size());
+}
+
+void KeypointWriter::commit() {
+  if (offsets_.size() != frames_ + 1) throw Error("internal: keypoints of " + std::to_string(offsets_.size() - 1) +
+                                                  " frames appended, the sequence has " + std::to_string(frames_));
+  xyz_->finish();
+  index_->finish();
+  response_->finish();
+  auto& root = w_->root();
+  std::vector<std::uint64_t> count(frames_);
+  for (std::size_t i = 0; i < frames_; ++i) count[i] = offsets_[i + 1] - offsets_[i];
+  root.openGroup(schema::kFrames).write("count", count);
+  root.openGroup("keypoints").write("offsets", offsets_);
+  w_->commit();
+}
+
+KeypointReader::KeypointReader(const std::string& path) : r_(std::make_unique<H5Reader>(path)) {
+  h_.prov = readProvenance(r_->root(), schema::kKeypoints);
+  readHeader(r_->root(), h_);
+  h_.detector = r_->root().attrString("detector");
+  auto g = r_->root().openGroup("keypoints");
+  g.read("offsets", h_.offsets);
+  const auto m = g.dims("index");
+  const auto x = g.dims("xyz");
+  const auto rsp = g.dims("response");
+  if (m.size() != 1) g.fail("index", "expected a 1-D array");
+  checkOffsets(g, h_.offsets, h_.frames.size(), m[0]);
+  if (x.size() != 2 || x[0] != m[0] || x[1] != 3) g.fail("xyz", "shape does not match keypoint count x 3");
+  if (rsp.size() != 1 || rsp[0] != m[0]) g.fail("response", "does not have one value per keypoint");
+}
+
+KeypointReader::~KeypointReader() = default;
+const std::string& KeypointReader::path() const { return r_->path(); }
+
+void KeypointReader::frame(std::size_t i, std::vector<float>& xyz, std::vector<std::int64_t>& index,
+                           std::vector<float>& response) const {
+  if (i >= frames()) throw Error(path() + ": frame " + std::to_string(i) + " beyond the sequence");
+  xyz.clear();
+  index.clear();
+  response.clear();
+  auto g = r_->root().openGroup("keypoints");
+  g.readRows("xyz", h_.offsets[i], h_.offsets[i + 1], xyz);
+  g.readRows("index", h_.offsets[i], h_.offsets[i + 1], index);
+  g.readRows("response", h_.offsets[i], h_.offsets[i + 1], response);
+}
+
+/// The CSR offsets of an in-memory artifact, checked before anything is sliced.
+static void checkCsr(const std::string& path, const std::vector<std::uint64_t>& off, std::size_t frames, std::size_t rows) {
+  if (off.size() != frames + 1 || off.front() != 0 || off.back() != rows ||
+      !std::is_sorted(off.begin(), off.end()))
+    fail(path, "internal: offsets are not a CSR index of " + std::to_string(rows) + " rows in " +
+                   std::to_string(frames) + " frames");
+}
+
+void writeKeypoints(const std::string& path, const KeypointSet& k) {
+  checkCsr(path, k.offsets, k.frames.size(), k.index.size());
+  KeypointWriter w(path, k, k.detector);
+  for (std::size_t i = 0; i + 1 < k.offsets.size(); ++i) {
+    const auto a = k.offsets[i], b = k.offsets[i + 1];
+    w.append(std::vector<float>(k.xyz.begin() + 3 * a, k.xyz.begin() + 3 * b),
+             std::vector<std::int64_t>(k.index.begin() + a, k.index.begin() + b),
+             std::vector<float>(k.response.begin() + a, k.response.begin() + b));
+  }
+  w.commit();
+}
+
+KeypointSet readKeypoints(const std::string& path) {
+  KeypointReader r(path);
+  KeypointSet k = r.header();
+  std::vector<float> x, resp;
+  std::vector<std::int64_t> idx;
+  for (std::size_t i = 0; i < r.frames(); ++i) {
+    r.frame(i, x, idx, resp);
+    k.xyz.insert(k.xyz.end(), x.begin(), x.end());
+    k.index.insert(k.index.end(), idx.begin(), idx.end());
+    k.response.insert(k.response.end(), resp.begin(), resp.end());
+  }
+  return k;
+}
+
+// ------------------------------------------------------------------ descriptors
+DescriptorWriter::DescriptorWriter(const std::string& path, const DescriptorHeader& h)
+    : w_(std::make_unique<H5Writer>(path)), frames_(h.frames.size()), dim_(h.dim) {
+  if (dim_ == 0) throw Error(path + ": internal: descriptor dimension 0");
+  auto& root = w_->root();
+  writeProvenance(root, schema::kDescriptors, h.prov);
+  writeHeader(root, h);
+  root.attr("detector", h.detector);
+  root.attr("feature", h.feature);
+  root.attr("dim", static_cast<std::int64_t>(h.dim));
+  auto g = root.group("descriptors");
+  values_ = std::make_unique<H5RowWriter>(g, "values", H5Elem::F32, std::vector<hsize_t>{dim_});
+  keypoint_ = std::make_unique<H5RowWriter>(g, "keypoint", H5Elem::I64, std::vector<hsize_t>{});
+}
+
+DescriptorWriter::~DescriptorWriter() = default;
+
+void DescriptorWriter::append(const std::vector<float>& values, const std::vector<std::int64_t>& keypoint,
+                              std::uint64_t keypoints, std::uint32_t dropped) {
+  if (keypoints_.size() >= frames_) throw Error("internal: more frames appended than the sequence has");
+  if (values.size() != keypoint.size() * dim_) throw Error("internal: descriptor values are not rows of dim");
+  values_->append(values);
+  keypoint_->append(keypoint);
+  offsets_.push_back(offsets_.back() + keypoint.size());
+  keypoints_.push_back(keypoints);
+  dropped_.push_back(dropped);
+}
+
+void DescriptorWriter::commit() {
+  if (keypoints_.size() != frames_) throw Error("internal: descriptors of " + std::to_string(keypoints_.size()) +
+                                                " frames appended, the sequence has " + std::to_string(frames_));
+  values_->finish();
+  keypoint_->finish();
+  auto& root = w_->root();
+  auto f = root.openGroup(schema::kFrames);
+  f.write("keypoints", keypoints_);
+  f.write("dropped", dropped_);
+  root.openGroup("descriptors").write("offsets", offsets_);
+  w_->commit();
+}
+
+DescriptorReader::DescriptorReader(const std::string& path) : r_(std::make_unique<H5Reader>(path)) {
+  const auto& root = r_->root();
+  h_.prov = readProvenance(root, schema::kDescriptors);
+  readHeader(root, h_);
+  h_.detector = root.attrString("detector");
+  h_.feature = root.attrString("feature");
+  auto dim = root.attrInt("dim");
+  if (dim <= 0) root.fail("@dim", "must be positive");
+  h_.dim = static_cast<std::uint32_t>(dim);
+  auto f = root.openGroup(schema::kFrames);
+  f.read("keypoints", h_.keypoints);
+  f.read("dropped", h_.dropped);
+  expectSize(f, "keypoints", h_.keypoints, h_.frames.size());
+  expectSize(f, "dropped", h_.dropped, h_.frames.size());
+  auto g = root.openGroup("descriptors");
+  g.read("offsets", h_.offsets);
+  const auto kd = g.dims("keypoint");
+  const auto vd = g.dims("values");
+  if (kd.size() != 1) g.fail("keypoint", "expected a 1-D array");
+  if (vd.size() != 2 || vd[1] != h_.dim || vd[0] != kd[0]) g.fail("values", "shape does not match keypoint count x dim");
+  checkOffsets(g, h_.offsets, h_.frames.size(), kd[0]);
+}
+
+DescriptorReader::~DescriptorReader() = default;
+const std::string& DescriptorReader::path() const { return r_->path(); }
+
+void DescriptorReader::read(std::size_t a, std::size_t b, std::vector<float>& values,
+                            std::vector<std::int64_t>* keypoint) const {
+  if (a > b || b > frames()) throw Error(path() + ": frames [" + std::to_string(a) + ", " + std::to_string(b) +
+                                         ") outside the sequence");
+  auto g = r_->root().openGroup("descriptors");
+  g.readRows("values", h_.offsets[a], h_.offsets[b], values);
+  if (keypoint) g.readRows("keypoint", h_.offsets[a], h_.offsets[b], *keypoint);
+}
+
+void DescriptorReader::readRows(std::uint64_t r0, std::uint64_t r1, std::vector<float>& values) const {
+  r_->root().openGroup("descriptors").readRows("values", r0, r1, values);
+}
+
+void writeDescriptors(const std::string& path, const DescriptorSet& d) {
+  checkCsr(path, d.offsets, d.frames.size(), d.keypoint.size());
+  if (d.keypoints.size() != d.frames.size() || d.dropped.size() != d.frames.size())
+    fail(path, "internal: per-frame keypoint and dropped counts do not match the frames");
+  DescriptorWriter w(path, d);
+  for (std::size_t i = 0; i + 1 < d.offsets.size(); ++i) {
+    const auto a = d.offsets[i], b = d.offsets[i + 1];
+    w.append(std::vector<float>(d.values.begin() + a * d.dim, d.values.begin() + b * d.dim),
+             std::vector<std::int64_t>(d.keypoint.begin() + a, d.keypoint.begin() + b), d.keypoints[i], d.dropped[i]);
+  }
+  w.commit();
+}
+
+DescriptorSet readDescriptors(const std::string& path) {
+  DescriptorReader r(path);
+  DescriptorSet d;
+  static_cast<DescriptorHeader&>(d) = r.header();
+  r.read(0, r.frames(), d.values, &d.keypoint);
+  return d;
+}
+
+// ------------------------------------------------------------------ dictionary
+void writeDictionary(const std::string& path, const Dictionary& d) {
+  H5Writer w(path);
+  auto& root = w.root();
+  writeProvenance(root, schema::kDictionary, d.prov);
+  root.attr("detector", d.detector);
+  root.attr("feature", d.feature);
+  root.attr("k", static_cast<std::int64_t>(d.k));
+  root.attr("dim", static_cast<std::int64_t>(d.dim));
+  root.attr("seed", static_cast<std::int64_t>(d.seed));
+  root.attr("iterations", static_cast<std::int64_t>(d.iterations));
+  root.attr("samples", static_cast<std::int64_t>(d.samples));
+  root.attr("inertia", d.inertia);
+  root.write("centroids", d.centroids, {d.k, d.dim});
+  root.write("cluster_size", d.cluster_size);
+  w.commit();
+}
+
+Dictionary readDictionary(const std::string& path) {
+  H5Reader r(path);
+  const auto& root = r.root();
+  Dictionary d;
+  d.prov = readProvenance(root, schema::kDictionary);
+  d.detector = root.attrString("detector");
+  d.feature = root.attrString("feature");
+  d.k = static_cast<std::uint32_t>(root.attrInt("k"));
+  d.dim = static_cast<std::uint32_t>(root.attrInt("dim"));
+  d.seed = static_cast<std::uint64_t>(root.attrInt("seed"));
+  d.iterations = static_cast<std::uint64_t>(root.attrInt("iterations"));
+  d.samples = static_cast<std::uint64_t>(root.attrInt("samples"));
+  d.inertia = root.attrDouble("inertia");
+  std::vector<hsize_t> dims;
+  root.read("centroids", d.centroids, &dims);
+  if (d.k == 0 || d.dim == 0 || dims.size() != 2 || dims[0] != d.k || dims[1] != d.dim)
+    root.fail("centroids", "shape does not match k x dim");
+  root.read("cluster_size", d.cluster_size);
+  expectSize(root, "cluster_size", d.cluster_size, d.k);
+  return d;
+}
+
+// ------------------------------------------------------------------ histograms
+HistogramWriter::HistogramWriter(const std::string& path, const HistogramSet& h)
+    : w_(std::make_unique<H5Writer>(path)), frames_(h.frames.size()), dim_(h.histograms.cols) {
+  if (dim_ == 0) throw Error(path + ": internal: histogram dimension 0");
+  auto& root = w_->root();
+  writeProvenance(root, schema::kHistograms, h.prov);
+  writeHeader(root, h);
+  root.attr("encoding", h.encoding);
+  root.attr("detector", h.detector);
+  root.attr("feature", h.feature);
+  root.attr("dim", static_cast<std::int64_t>(dim_));
+  rows_ = std::make_unique<H5RowWriter>(root, "histograms", H5Elem::F32, std::vector<hsize_t>{dim_}, frames_);
+}
+
+HistogramWriter::~HistogramWriter() = default;
+
+void HistogramWriter::append(const float* row, std::uint64_t descriptors) {
+  if (descriptors_.size() >= frames_) throw Error("internal: more histograms appended than the sequence has");
+  rows_->append(row, 1);
+  descriptors_.push_back(descriptors);
+}
+
+void HistogramWriter::commit() {
+  if (descriptors_.size() != frames_) throw Error("internal: histograms of " + std::to_string(descriptors_.size()) +
+                                                  " frames appended, the sequence has " + std::to_string(frames_));
+  rows_->finish();
+  w_->root().openGroup(schema::kFrames).write("descriptors", descriptors_);
+  w_->commit();
+}
+
+HistogramReader::HistogramReader(const std::string& path) : r_(std::make_unique<H5Reader>(path)) {
+  const auto& root = r_->root();
+  h_.prov = readProvenance(root, schema::kHistograms);
+  readHeader(root, h_);
+  h_.encoding = root.attrString("encoding");
+  h_.detector = root.attrString("detector");
+  h_.feature = root.attrString("feature");
+  auto dim = root.attrInt("dim");
+  auto dims = root.dims("histograms");
+  if (dims.size() != 2 || dims[0] != h_.frames.size() || static_cast<std::int64_t>(dims[1]) != dim || dim <= 0)
+    root.fail("histograms", "shape does not match frames x dim");
+  h_.histograms.rows = dims[0];
+  h_.histograms.cols = dims[1];
+  root.openGroup(schema::kFrames).read("descriptors", h_.descriptors);
+  expectSize(root, "frames/descriptors", h_.descriptors, h_.frames.size());
+}
+
+HistogramReader::~HistogramReader() = default;
+const std::string& HistogramReader::path() const { return r_->path(); }
+
+Matrix HistogramReader::rows(std::size_t a, std::size_t b) const {
+  if (a > b || b > h_.frames.size()) throw Error(path() + ": rows outside the sequence");
+  Matrix m;
+  m.rows = b - a;
+  m.cols = h_.histograms.cols;
+  r_->root().readRows("histograms", a, b, m.data);
+  return m;
+}
+
+void writeHistograms(const std::string& path, const HistogramSet& h) {
+  HistogramWriter w(path, h);
+  for (std::size_t i = 0; i < h.histograms.rows; ++i) w.append(h.histograms.row(i), h.descriptors[i]);
+  w.commit();
+}
+
+HistogramSet readHistograms(const std::string& path) {
+  HistogramReader r(path);
+  HistogramSet h = r.header();
+  h.histograms = r.rows(0, h.frames.size());
+  return h;
+}
+
+// ------------------------------------------------------------------ predictions
+PredictionWriter::PredictionWriter(const std::string& path, const SequenceHeader& h, const std::string& classifier)
+    : w_(std::make_unique<H5Writer>(path)), frames_(h.frames.size()), classes_(h.classes.size()) {
+  auto& root = w_->root();
+  writeProvenance(root, schema::kPredictions, h.prov);
+  writeHeader(root, h);
+  root.attr("classifier", classifier);
+  predicted_ = std::make_unique<H5RowWriter>(root, "predicted", H5Elem::I32, std::vector<hsize_t>{}, frames_);
+  scores_ = std::make_unique<H5RowWriter>(root, "scores", H5Elem::F32, std::vector<hsize_t>{classes_}, frames_);
+}
+
+PredictionWriter::~PredictionWriter() = default;
+
+void PredictionWriter::append(const PredictionSet& p) {
+  if (p.scores.rows != p.label.size() || p.scores.cols != classes_)
+    throw Error("internal: prediction scores do not match labels x classes");
+  if (rows_ + p.label.size() > frames_) throw Error("internal: more predictions than frames");
+  for (auto l : p.label)
+    if (l < 0 || l >= static_cast<int>(classes_)) throw Error("internal: predicted label outside the class list");
+  if (!score_kind_.empty() && p.score_kind != score_kind_) throw Error("internal: score kind changed between blocks");
+  score_kind_ = p.score_kind;
+  predicted_->append(p.label);
+  scores_->append(p.scores.data);
+  rows_ += p.label.size();
+}
+
+void PredictionWriter::commit() {
+  if (rows_ != frames_) throw Error("internal: predictions for " + std::to_string(rows_) + " of " +
+                                    std::to_string(frames_) + " frames");
+  predicted_->finish();
+  scores_->finish();
+  w_->root().attr("score_kind", score_kind_.empty() ? std::string("none") : score_kind_);
+  w_->commit();
+}
+
+void writePredictions(const std::string& path, const PredictionArtifact& p) {
+  PredictionWriter w(path, p, p.classifier);
+  w.append(p.predictions);
+  w.commit();
+}
+
+PredictionArtifact readPredictions(const std::string& path) {
+  H5Reader r(path);
+  const auto& root = r.root();
+  PredictionArtifact p;
+  p.prov = readProvenance(root, schema::kPredictions);
+  readHeader(root, p);
+  p.classifier = root.attrString("classifier");
+  p.predictions.score_kind = root.attrString("score_kind");
+  root.read("predicted", p.predictions.label);
+  expectSize(root, "predicted", p.predictions.label, p.frames.size());
+  for (auto l : p.predictions.label)
+    if (l < 0 || l >= static_cast<int>(p.classes.size())) root.fail("predicted", "label outside the class list");
+  std::vector<hsize_t> dims;
+  root.read("scores", p.predictions.scores.data, &dims);
+  if (dims.size() != 2 || dims[0] != p.frames.size() || dims[1] != p.classes.size())
+    root.fail("scores", "shape does not match frames x classes");
+  p.predictions.scores.rows = dims[0];
+  p.predictions.scores.cols = dims[1];
+  return p;
+}
+
+}  // namespace semloc

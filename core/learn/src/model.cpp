@@ -1,0 +1,169 @@
+#include "semloc/model.hpp"
+
+#include "semloc/error.hpp"
+#include "semloc/h5io.hpp"
+#include "semloc/registry.hpp"
+
+namespace semloc {
+
+void writeModel(const std::string& path, const ModelInfo& m, const Classifier& c) {
+  if (m.train_labels.size() != m.train_ids.size())
+    fail(path, "model: " + std::to_string(m.train_labels.size()) + " training labels but " +
+                   std::to_string(m.train_ids.size()) + " ids");
+  if (m.classes.code.size() != m.classes.name.size()) fail(path, "model: class codes and names differ in length");
+  H5Writer w(path);
+  auto& root = w.root();
+  writeProvenance(root, schema::kModel, m.prov);
+  root.attr("classifier", m.classifier);
+  root.attr("classifier_params", m.classifier_params.dump());
+  root.attr("fit_info", m.fit_info.dump());
+  root.attr("dim", static_cast<std::int64_t>(m.dim));
+  root.attr("encoding", m.encoding);
+  root.attr("feature", m.feature);
+  root.attr("detector", m.detector);
+  auto cl = root.group(schema::kClasses);
+  cl.write("code", m.classes.code);
+  cl.write("name", m.classes.name);
+  auto tr = root.group("train");
+  tr.write("labels", m.train_labels);
+  tr.write("ids", m.train_ids);
+  tr.attr("sequence", m.sequence);
+  auto g = root.group("model");
+  c.save(g);
+  w.commit();
+}
+
+Model readModel(const std::string& path) {
+  H5Reader r(path);
+  const auto& root = r.root();
+  Model out;
+  auto& m = out.info;
+  m.prov = readProvenance(root, schema::kModel);
+  m.classifier = root.attrString("classifier");
+  try {
+    m.classifier_params = root.attrJson("classifier_params");
+    m.fit_info = root.attrJson("fit_info");
+  } catch (const Json::exception& e) {
+    fail(path, std::string("bad JSON in classifier_params/fit_info: ") + e.what());
+  }
+  const auto dim = root.attrInt("dim");
+  if (dim <= 0) fail(path, "dim " + std::to_string(dim) + " is not positive");
+  m.dim = static_cast<std::uint32_t>(dim);
+  m.encoding = root.attrString("encoding");
+  m.feature = root.attrString("feature");
+  m.detector = root.attrString("detector");
+  auto cl = root.openGroup(schema::kClasses);
+  cl.read("code", m.classes.code);
+  cl.read("name", m.classes.name);
+  if (m.classes.code.size() != m.classes.name.size()) cl.fail("", "code and name differ in length");
+  auto tr = root.openGroup("train");
+  tr.read("labels", m.train_labels);
+  tr.read("ids", m.train_ids);
+  m.sequence = tr.attrString("sequence");
+  if (m.train_labels.size() != m.train_ids.size()) tr.fail("ids", "length differs from labels");
+  for (auto l : m.train_labels)
+    if (l < 0 || l >= static_cast<int>(m.classes.size())) tr.fail("labels", "label outside the class list");
+
+  if (!ClassifierRegistry::instance().has(m.classifier))
+    fail(path, "classifier '" + m.classifier + "' is not known to this semloc");
+  const auto& info = ClassifierRegistry::instance().get(m.classifier);
+  if (!m.classifier_params.is_object()) fail(path, "classifier_params is not a JSON object");
+  for (const auto& spec : info.params)
+    if (!m.classifier_params.contains(spec.name))
+      fail(path, "classifier_params lacks parameter '" + spec.name + "' of classifier " + m.classifier);
+  try {
+    out.classifier = info.make(Params(m.classifier_params));
+    out.classifier->load(root.openGroup("model"));
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind(path, 0) == 0) throw;
+    fail(path, what);
+  }
+  return out;
+}
+
+Params resolveClassifierParams(const std::string& classifier, const std::vector<std::string>& overrides,
+                               std::optional<std::uint64_t> seed) {
+  const auto& info = ClassifierRegistry::instance().get(classifier);
+  std::vector<std::string> all = overrides;
+  if (seed) {
+    bool declares = false;
+    for (const auto& s : info.params) declares = declares || s.name == "seed";
+    if (declares) {
+      for (const auto& o : overrides)
+        if (o.rfind("seed=", 0) == 0)
+          throw Error("--seed and --param seed=... both given for classifier " + classifier);
+      all.push_back("seed=" + std::to_string(*seed));
+    }
+  }
+  return resolveParams(info.params, all, "classifier " + classifier);
+}
+
+void requireLabels(const HistogramSet& h, const std::string& path) {
+  std::size_t unlabeled = 0;
+  std::string first;
+  for (std::size_t i = 0; i < h.frames.size(); ++i)
+    if (h.frames.label[i] < 0 && unlabeled++ == 0) first = h.frames.id[i];
+  if (unlabeled)
+    fail(path, std::to_string(unlabeled) + " of " + std::to_string(h.frames.size()) +
+                   " frames are unlabeled (first: '" + first + "'); training needs every frame labelled");
+}
+
+Model trainModel(const HistogramSet& h, const std::string& path, const std::string& classifier,
+                 const Params& params, const Provenance& prov) {
+  requireLabels(h, path);
+  if (h.frames.size() == 0) fail(path, "no frames to train on");
+  Model out;
+  out.classifier = ClassifierRegistry::instance().get(classifier).make(params);
+  try {
+    out.classifier->fit(h.histograms, h.frames.label, static_cast<int>(h.classes.size()));
+  } catch (const Error& e) {
+    fail(path, e.what());
+  }
+  auto& m = out.info;
+  m.prov = prov;
+  m.classifier = classifier;
+  m.classifier_params = params.json();
+  m.fit_info = out.classifier->fitInfo();
+  m.dim = static_cast<std::uint32_t>(h.histograms.cols);
+  m.encoding = h.encoding;
+  m.feature = h.feature;
+  m.detector = h.detector;
+  m.sequence = h.sequence;
+  m.classes = h.classes;
+  m.train_labels = h.frames.label;
+  m.train_ids = h.frames.id;
+  return out;
+}
+
+void checkHistogramsAgainstModel(const Model& model, const std::string& model_path, const HistogramSet& h,
+                                 const std::string& hist_path) {
+  const auto& m = model.info;
+  const std::string both = " (model " + model_path + ", histograms " + hist_path + ")";
+  if (h.histograms.cols != m.dim)
+    fail(hist_path, "histograms have dimension " + std::to_string(h.histograms.cols) + " but the model " +
+                        model_path + " was trained on dimension " + std::to_string(m.dim));
+  if (h.classes.code != m.classes.code)
+    fail(hist_path, "class list differs from the model's" + both);
+  if (h.encoding != m.encoding || h.feature != m.feature || h.detector != m.detector)
+    fail(hist_path, "histograms are " + h.encoding + "/" + h.feature + "/" + h.detector +
+                        " but the model was trained on " + m.encoding + "/" + m.feature + "/" + m.detector + both);
+}
+
+PredictionArtifact classifyHistograms(const Model& model, const std::string& model_path, const HistogramSet& h,
+                                      const std::string& hist_path, const Provenance& prov) {
+  const auto& m = model.info;
+  checkHistogramsAgainstModel(model, model_path, h, hist_path);
+  PredictionArtifact p;
+  static_cast<SequenceHeader&>(p) = static_cast<const SequenceHeader&>(h);
+  p.prov = prov;
+  p.classifier = m.classifier;
+  try {
+    p.predictions = model.classifier->predict(h.histograms);
+  } catch (const Error& e) {
+    fail(hist_path, e.what());
+  }
+  return p;
+}
+
+}  // namespace semloc

@@ -1,0 +1,68 @@
+#pragma once
+// The per-stage work behind the executables, callable from users' own
+// programs. Every per-frame stage streams: frames are read, computed (in
+// parallel, each task with its own plug-in instance) and appended to the
+// output in sequence order, with at most StreamOptions::in_flight frames in
+// memory at once, so memory does not grow with the number of frames and the
+// output does not depend on the thread count or on in_flight.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "semloc/kmeans.hpp"
+#include "semloc/manifest.hpp"
+#include "semloc/model.hpp"
+#include "semloc/schema.hpp"
+
+namespace semloc {
+
+struct StreamOptions {
+  std::size_t in_flight = 0;  // frames between reading and writing; 0 = 2 per worker thread
+  std::string progress;       // progress line prefix (the stage name); empty = no progress
+};
+
+/// What a streaming stage did, for its report line.
+struct StageTotals {
+  std::uint64_t frames = 0, keypoints = 0, descriptors = 0, dropped = 0, empty_frames = 0;
+  double seconds = 0;
+};
+
+/// detect: keypoints for every frame of `sequence`, written to `out`.
+StageTotals detectSequence(const Manifest& m, const std::string& sequence, const std::string& detector,
+                           const Params& params, const Provenance& prov, const std::string& out,
+                           const StreamOptions& so = {});
+
+/// describe: local descriptors at the keypoints of `keypoints_path` (normals
+/// computed once per frame, only for features that read them), written to `out`.
+/// `normal_params` resolved against normalParamSpecs() (semloc/normals.hpp).
+StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& camera, const std::string& feature,
+                              const Params& params, const Params& normal_params, const Provenance& prov,
+                              const std::string& out, const StreamOptions& so = {});
+
+/// describe with a global feature (ESF): one descriptor per frame, written
+/// with the histogram schema (encoding "global") so train reads it directly.
+StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const std::string& feature,
+                           const Params& params, const Params& normal_params, const Provenance& prov,
+                           const std::string& out, const StreamOptions& so = {});
+
+/// cluster: the dictionary of a descriptors artifact. The training sample
+/// (at most o.max_samples descriptors, SelectionSampler) is drawn while the
+/// file is streamed block by block: the whole file is never in memory.
+Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOptions& o, const Provenance& prov,
+                           const StreamOptions& so = {});
+
+/// encode: one L1-normalized BoW histogram per frame (zero row for a frame
+/// without descriptors), reading the descriptors frame by frame.
+StageTotals encodeHistograms(const std::string& descriptors_path, const Dictionary& dict, const Provenance& prov,
+                             const std::string& out, const StreamOptions& so = {});
+
+/// The histogram of one frame's descriptors (rows of dict.dim floats) against
+/// the dictionary: L1-normalized counts of the nearest words, zeros when empty.
+std::vector<float> encodeFrame(const float* descriptors, std::size_t rows, const Dictionary& dict);
+
+/// classify: predictions for every frame of a histograms artifact, block by
+/// block of frames; the histograms are checked against the model first.
+StageTotals classifySequence(const Model& model, const std::string& model_path, const std::string& histograms_path,
+                             const Provenance& prov, const std::string& out, const StreamOptions& so = {});
+
+}  // namespace semloc

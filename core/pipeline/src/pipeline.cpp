@@ -1,0 +1,316 @@
+#include "semloc/pipeline.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "semloc/error.hpp"
+#include "semloc/normals.hpp"
+#include "semloc/parallel.hpp"
+#include "semloc/plugins.hpp"
+#include "semloc/progress.hpp"
+
+namespace semloc {
+
+namespace {
+
+std::size_t inFlight(const StreamOptions& so) {
+  return so.in_flight > 0 ? so.in_flight : 2 * maxConcurrency();
+}
+
+/// The progress line of a streaming stage (silent when so.progress is empty).
+void finishProgress(Progress& p, StageTotals& t) {
+  t.seconds = p.seconds();
+  std::string extra;
+  if (t.keypoints) extra += std::to_string(t.keypoints) + " keypoints";
+  if (t.descriptors || t.dropped) {
+    if (!extra.empty()) extra += ", ";
+    extra += std::to_string(t.descriptors) + " descriptors, " + std::to_string(t.dropped) + " dropped";
+  }
+  p.finish(extra);
+}
+
+FrameCloud loadForFeature(const std::string& path, const Camera& camera, const Feature& f,
+                          const std::string& feature) {
+  auto frame = loadFrame(path, camera);
+  if (f.needsColor() && !frame.has_color)
+    fail(path, "feature " + feature + " needs colour but the cloud has no rgb/rgba field");
+  return frame;
+}
+
+void checkOutput(const FeatureOutput& o, int dim, const std::string& path, const std::string& feature,
+                 std::size_t nkp) {
+  if (o.values.size() != o.keypoint.size() * static_cast<std::size_t>(dim))
+    fail(path, "feature " + feature + " returned " + std::to_string(o.values.size()) + " values for " +
+                   std::to_string(o.keypoint.size()) + " descriptors of dimension " + std::to_string(dim));
+  for (float v : o.values)
+    if (!std::isfinite(v)) fail(path, "feature " + feature + " returned a non-finite value");
+  for (auto k : o.keypoint)
+    if (k < -1 || k >= static_cast<std::int64_t>(nkp)) fail(path, "feature " + feature + " returned a bad keypoint index");
+}
+
+std::shared_ptr<Normals> normalsFor(const Feature& f, const FrameCloud& frame, const Params& normal_params) {
+  return f.needsNormals() ? computeNormals(frame, normal_params) : std::make_shared<Normals>();
+}
+
+}  // namespace
+
+StageTotals detectSequence(const Manifest& m, const std::string& sequence, const std::string& detector,
+                           const Params& params, const Provenance& prov, const std::string& out,
+                           const StreamOptions& so) {
+  const auto& info = DetectorRegistry::instance().get(detector);
+  SequenceHeader h;
+  h.prov = prov;
+  h.sequence = sequence;
+  h.classes = m.classes;
+  h.frames = m.frameTable(sequence);
+  info.make(params)->prepare();  // lazy static tables (RangeImage) before any parallel region
+  const std::size_t n = h.frames.size(), w = inFlight(so);
+  KeypointWriter writer(out, h, detector);
+  std::vector<KeypointList> slot(w);
+  StageTotals t;
+  Progress progress(so.progress, n);
+  orderedPipeline(
+      n, w, {},
+      [&](std::size_t i, std::size_t s) {
+        auto frame = loadFrame(h.frames.cloud[i], m.camera);
+        slot[s] = info.make(params)->detect(frame);
+        const auto& k = slot[s];
+        if (k.xyz.size() != 3 * k.size() || k.response.size() != k.size())
+          fail(frame.path, "detector " + detector + " returned inconsistent keypoint arrays");
+      },
+      [&](std::size_t, std::size_t s) {
+        writer.append(slot[s].xyz, slot[s].index, slot[s].response);
+        t.keypoints += slot[s].size();
+        slot[s] = {};
+        progress.advance();
+      });
+  writer.commit();
+  t.frames = n;
+  finishProgress(progress, t);
+  return t;
+}
+
+StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& camera, const std::string& feature,
+                              const Params& params, const Params& normal_params, const Provenance& prov,
+                              const std::string& out, const StreamOptions& so) {
+  const auto& info = FeatureRegistry::instance().get(feature);
+  auto proto = info.make(params);
+  if (proto->isGlobal()) throw Error("feature " + feature + " is global: describe it from the manifest, not keypoints");
+  proto->prepare();
+  const int dim = proto->dim();
+  KeypointReader kr(keypoints_path);
+  DescriptorHeader h;
+  static_cast<SequenceHeader&>(h) = kr.header();
+  h.prov = prov;
+  h.detector = kr.header().detector;
+  h.feature = feature;
+  h.dim = static_cast<std::uint32_t>(dim);
+  const std::size_t n = kr.frames(), w = inFlight(so);
+  DescriptorWriter writer(out, h);
+  struct Slot {
+    KeypointList k;
+    FeatureOutput o;
+  };
+  std::vector<Slot> slot(w);
+  StageTotals t;
+  Progress progress(so.progress, n);
+  orderedPipeline(
+      n, w,
+      [&](std::size_t i, std::size_t s) { kr.frame(i, slot[s].k.xyz, slot[s].k.index, slot[s].k.response); },
+      [&](std::size_t i, std::size_t s) {
+        const KeypointList& k = slot[s].k;
+        auto f = info.make(params);
+        auto frame = loadForFeature(h.frames.cloud[i], camera, *f, feature);
+        for (auto idx : k.index)
+          if (idx >= static_cast<std::int64_t>(frame.cloud->size()))
+            fail(frame.path, "keypoint index beyond the cloud: the keypoints of " + keypoints_path +
+                                 " do not belong to this cloud");
+        if (k.size() == 0) return;  // empty, not missing
+        auto normals = normalsFor(*f, frame, normal_params);
+        slot[s].o = f->compute(FeatureInput{frame, *normals, k});
+        checkOutput(slot[s].o, dim, frame.path, feature, k.size());
+      },
+      [&](std::size_t, std::size_t s) {
+        auto& sl = slot[s];
+        writer.append(sl.o.values, sl.o.keypoint, sl.k.size(), sl.o.dropped);
+        t.keypoints += sl.k.size();
+        t.descriptors += sl.o.keypoint.size();
+        t.dropped += sl.o.dropped;
+        sl = {};
+        progress.advance();
+      });
+  writer.commit();
+  t.frames = n;
+  finishProgress(progress, t);
+  return t;
+}
+
+StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const std::string& feature,
+                           const Params& params, const Params& normal_params, const Provenance& prov,
+                           const std::string& out, const StreamOptions& so) {
+  const auto& info = FeatureRegistry::instance().get(feature);
+  auto proto = info.make(params);
+  if (!proto->isGlobal()) throw Error("feature " + feature + " is local: run detect first and describe the keypoints");
+  proto->prepare();
+  const int dim = proto->dim();
+  HistogramSet h;
+  h.prov = prov;
+  h.sequence = sequence;
+  h.classes = m.classes;
+  h.frames = m.frameTable(sequence);
+  h.encoding = "global";
+  h.detector = "none";
+  h.feature = feature;
+  h.histograms.cols = static_cast<std::size_t>(dim);
+  const std::size_t n = h.frames.size(), w = inFlight(so);
+  HistogramWriter writer(out, h);
+  std::vector<FeatureOutput> slot(w);
+  StageTotals t;
+  Progress progress(so.progress, n);
+  const std::vector<float> zeros(dim, 0.f);
+  orderedPipeline(
+      n, w, {},
+      [&](std::size_t i, std::size_t s) {
+        auto f = info.make(params);
+        auto frame = loadForFeature(h.frames.cloud[i], m.camera, *f, feature);
+        auto normals = normalsFor(*f, frame, normal_params);
+        KeypointList none;
+        slot[s] = f->compute(FeatureInput{frame, *normals, none});
+        checkOutput(slot[s], dim, frame.path, feature, 0);
+        if (slot[s].keypoint.size() > 1) fail(frame.path, "global feature " + feature + " gave several descriptors");
+      },
+      [&](std::size_t, std::size_t s) {
+        const bool got = slot[s].keypoint.size() == 1;
+        writer.append(got ? slot[s].values.data() : zeros.data(), got ? 1 : 0);
+        t.descriptors += got;
+        t.empty_frames += !got;
+        slot[s] = {};
+        progress.advance();
+      });
+  writer.commit();
+  t.frames = n;
+  finishProgress(progress, t);
+  return t;
+}
+
+Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOptions& o, const Provenance& prov,
+                           const StreamOptions& so) {
+  DescriptorReader r(descriptors_path);
+  const auto& h = r.header();
+  const std::uint64_t total = h.total();
+  if (total < o.k)
+    fail(descriptors_path, "holds " + std::to_string(total) + " descriptors, fewer than k = " + std::to_string(o.k));
+  const std::uint64_t want = (o.max_samples > 0 && total > o.max_samples) ? o.max_samples : total;
+  // Stream the file in blocks of rows, keeping the rows the sampler picks.
+  SelectionSampler sampler(total, want, o.seed);
+  std::vector<float> sample;
+  sample.reserve(want * h.dim);
+  std::vector<float> block;
+  const std::uint64_t block_rows = std::max<std::uint64_t>(1, (16u << 20) / (4u * h.dim));  // ~16 MiB
+  Progress progress(so.progress.empty() ? "" : so.progress + " (sampling)", total, "descriptors");
+  for (std::uint64_t r0 = 0; r0 < total; r0 += block_rows) {
+    const std::uint64_t r1 = std::min(total, r0 + block_rows);
+    block.clear();
+    r.readRows(r0, r1, block);
+    for (std::uint64_t j = r0; j < r1; ++j)
+      if (sampler.take()) sample.insert(sample.end(), block.begin() + (j - r0) * h.dim, block.begin() + (j - r0 + 1) * h.dim);
+    progress.advance(r1 - r0);
+  }
+  progress.finish(std::to_string(want) + " sampled");
+  Dictionary dict;
+  dict.prov = prov;
+  dict.detector = h.detector;
+  dict.feature = h.feature;
+  dict.dim = h.dim;
+  dict.k = o.k;
+  dict.seed = o.seed;
+  KMeansOptions all = o;
+  all.max_samples = 0;  // already sampled
+  auto res = kmeans(sample.data(), want, h.dim, all);
+  dict.centroids = std::move(res.centroids);
+  dict.cluster_size = std::move(res.cluster_size);
+  dict.iterations = res.iterations;
+  dict.inertia = res.inertia;
+  dict.samples = res.samples;
+  return dict;
+}
+
+std::vector<float> encodeFrame(const float* x, std::size_t rows, const Dictionary& dict) {
+  const std::size_t k = dict.k;
+  std::vector<std::uint64_t> count(k, 0);
+  for (std::size_t j = 0; j < rows; ++j) ++count[nearestCentroid(x + j * dict.dim, dict.centroids.data(), k, dict.dim)];
+  std::vector<float> row(k, 0.f);
+  if (rows == 0) return row;
+  for (std::size_t c = 0; c < k; ++c) row[c] = static_cast<float>(double(count[c]) / double(rows));
+  return row;
+}
+
+StageTotals encodeHistograms(const std::string& descriptors_path, const Dictionary& dict, const Provenance& prov,
+                             const std::string& out, const StreamOptions& so) {
+  DescriptorReader r(descriptors_path);
+  const auto& d = r.header();
+  if (d.dim != dict.dim || d.feature != dict.feature)
+    fail(descriptors_path, "holds " + d.feature + " descriptors of dimension " + std::to_string(d.dim) +
+                               " but the dictionary is of " + dict.feature + ", dimension " + std::to_string(dict.dim));
+  HistogramSet h;
+  static_cast<SequenceHeader&>(h) = d;
+  h.prov = prov;
+  h.encoding = "bow";
+  h.detector = d.detector;
+  h.feature = d.feature;
+  h.histograms.cols = dict.k;
+  const std::size_t n = d.frames.size(), w = inFlight(so);
+  HistogramWriter writer(out, h);
+  struct Slot {
+    std::vector<float> x, row;
+  };
+  std::vector<Slot> slot(w);
+  StageTotals t;
+  Progress progress(so.progress, n);
+  orderedPipeline(
+      n, w, [&](std::size_t i, std::size_t s) { r.read(i, i + 1, slot[s].x); },
+      [&](std::size_t, std::size_t s) { slot[s].row = encodeFrame(slot[s].x.data(), slot[s].x.size() / d.dim, dict); },
+      [&](std::size_t, std::size_t s) {
+        const std::uint64_t rows = slot[s].x.size() / d.dim;
+        writer.append(slot[s].row.data(), rows);
+        t.descriptors += rows;
+        t.empty_frames += rows == 0;
+        slot[s] = {};
+        progress.advance();
+      });
+  writer.commit();
+  t.frames = n;
+  finishProgress(progress, t);
+  return t;
+}
+
+StageTotals classifySequence(const Model& model, const std::string& model_path, const std::string& histograms_path,
+                             const Provenance& prov, const std::string& out, const StreamOptions& so) {
+  HistogramReader r(histograms_path);
+  checkHistogramsAgainstModel(model, model_path, r.header(), histograms_path);
+  SequenceHeader h = r.header();
+  h.prov = prov;
+  PredictionWriter writer(out, h, model.info.classifier);
+  const std::size_t n = h.frames.size();
+  const std::size_t block = std::max<std::size_t>(64, inFlight(so) * 32);
+  Progress progress(so.progress, n);
+  for (std::size_t a = 0; a < n; a += block) {
+    const std::size_t b = std::min(n, a + block);
+    PredictionSet p;
+    try {
+      p = model.classifier->predict(r.rows(a, b));
+    } catch (const Error& e) {
+      fail(histograms_path, e.what());
+    }
+    writer.append(p);
+    progress.advance(b - a);
+  }
+  writer.commit();
+  StageTotals t;
+  t.frames = n;
+  finishProgress(progress, t);
+  return t;
+}
+
+}  // namespace semloc
