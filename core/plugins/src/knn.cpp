@@ -19,7 +19,7 @@
 #include "semloc/kernels.hpp"
 #include "semloc/plugins.hpp"
 #include "semloc/registry.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/parallel.hpp"
 
 namespace semloc {
 namespace {

@@ -41,7 +41,7 @@
 #include "semloc/kernels.hpp"
 #include "semloc/plugins.hpp"
 #include "semloc/registry.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/parallel.hpp"
 #include "semloc/validation.hpp"
 
 namespace semloc {
