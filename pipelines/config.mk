@@ -47,3 +47,10 @@ BIN := $(BUILD)/bin
 
 # Features that describe a whole frame: no detect/cluster/encode.
 GLOBAL_FEATURES := esf
+
+# Sizes and counts that reach a path must be plain decimals: the stages read
+# integers as decimals only, and DICT=050 must not name a run "k050" that is K=50
+# (or, with CLI11's base-0 reading, K=40).
+semloc_decimal = $(if $(shell printf '%s' '$(1)' | grep -Ex '[1-9][0-9]*'),,$(error $(2)=$(1): expected a positive decimal integer without leading zeros))
+$(call semloc_decimal,$(DICT),DICT)
+$(if $(filter-out 0,$(THREADS)),$(call semloc_decimal,$(THREADS),THREADS))

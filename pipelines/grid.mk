@@ -4,6 +4,7 @@
 GRID_DETS ?= narf harris3d us
 GRID_FEATS ?= narf shot shotcolor pfhrgb fpfh
 GRID_DICTS ?= 25 50 100 200
+$(foreach k,$(GRID_DICTS),$(call semloc_decimal,$(k),GRID_DICTS))
 GRID_CLS ?= svm knn
 GRID_GLOBAL ?= esf
 GRID_OUT ?= $(WORK)/grid/$(DATANAME)

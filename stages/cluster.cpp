@@ -21,8 +21,9 @@ int main(int argc, char** argv) {
   a.add_option("--out", out, "dictionary artifact to write (.h5)")->required();
   auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
+    // K is the dictionary's k attribute (and its centroids' shape): one place
     Provenance prov{"cluster",
-                    {{"k", o.k}, {"seed", o.seed}, {"max_iterations", o.max_iterations}, {"tolerance", o.tolerance},
+                    {{"seed", o.seed}, {"max_iterations", o.max_iterations}, {"tolerance", o.tolerance},
                      {"max_samples", o.max_samples}}};
     prov.inputs.push_back(inputRecord(descriptors));
     auto dict = buildDictionary(descriptors, o, prov, stream);
