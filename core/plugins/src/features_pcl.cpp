@@ -1,0 +1,56 @@
+// The PCL local features: one PclFeature (semloc/pcl_feature.hpp) per PCL
+// FeatureFromNormals estimator, at the keypoints over the frame's search
+// surface. Another such estimator is one more registration here.
+#include <pcl/features/fpfh_omp.h>
+#include <pcl/features/pfh.h>
+#include <pcl/features/pfhrgb.h>
+#include <pcl/features/shot_omp.h>
+
+#include "semloc/pcl_feature.hpp"
+
+using semloc::PointT;
+
+// "fpfh": Fast Point Feature Histograms (OMP version, one thread), 33 bins.
+SEMLOC_REGISTER(Feature, {semloc::pclFeature(
+                             "fpfh", "Fast Point Feature Histogram (pcl::FPFHEstimationOMP, 1 thread), 33 bins",
+                             {"radius", 0.05, "support radius in metres"}, /*needs_color=*/false,
+                             [] { return pcl::FPFHEstimationOMP<PointT, pcl::Normal, pcl::FPFHSignature33>(1); })})
+
+// "pfh": Point Feature Histograms (PCL has no OMP version), 125 bins. Its cost
+// grows with the square of the neighbourhood: surface_voxel bounds it.
+SEMLOC_REGISTER(Feature, {semloc::pclFeature(
+                             "pfh", "Point Feature Histogram (pcl::PFHEstimation), 125 bins",
+                             {"radius", 0.05, "support radius in metres"}, /*needs_color=*/false,
+                             [] { return pcl::PFHEstimation<PointT, pcl::Normal, pcl::PFHSignature125>(); })})
+
+// "pfhrgb": PFH with colour ratios (PCL has no OMP version), 250 bins: 125
+// geometric + 125 colour. PCL writes zeros for an empty neighbourhood; those
+// keypoints are dropped (min_neighbours).
+SEMLOC_REGISTER(Feature, {semloc::pclFeature(
+                             "pfhrgb", "PFH with RGB colour ratios (pcl::PFHRGBEstimation), 250 bins",
+                             {"radius", 0.05, "support radius in metres"}, /*needs_color=*/true,
+                             [] { return pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250>(); })})
+
+// "shot": Signature of Histograms of OrienTations (OMP version, one thread),
+// 352 bins. PCL leaves NaN where the local reference frame cannot be built:
+// those descriptors are dropped.
+SEMLOC_REGISTER(Feature, {semloc::pclFeature(
+                             "shot",
+                             "SHOT (pcl::SHOTEstimationOMP, 1 thread), 352 bins; local reference frame of the same radius",
+                             {"radius", 0.08, "support radius in metres (also the local reference frame's)"},
+                             /*needs_color=*/false, [] {
+                               return pcl::SHOTEstimationOMP<PointT, pcl::Normal, pcl::SHOT352, pcl::ReferenceFrame>(1);
+                             })})
+
+// "shotcolor": Color-SHOT (OMP version, one thread), 1344 bins: 352 shape +
+// 992 CIELab colour. Dropped where the local reference frame fails (NaN), like
+// shot.
+SEMLOC_REGISTER(Feature, {semloc::pclFeature(
+                             "shotcolor",
+                             "Color-SHOT (pcl::SHOTColorEstimationOMP, 1 thread), 1344 bins (shape + CIELab colour)",
+                             {"radius", 0.08, "support radius in metres (also the local reference frame's)"},
+                             /*needs_color=*/true, [] {
+                               return pcl::SHOTColorEstimationOMP<PointT, pcl::Normal, pcl::SHOT1344,
+                                                                  pcl::ReferenceFrame>(
+                                   /*describe_shape=*/true, /*describe_color=*/true, /*nr_threads=*/1);
+                             })})
