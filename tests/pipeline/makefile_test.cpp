@@ -95,6 +95,16 @@ TEST_F(Pipeline, NewDictSizeRerunsClusterToScoreOnly) {
   EXPECT_TRUE(plannedStages(*dir_, "").empty());
 }
 
+TEST_F(Pipeline, DictMustBeAPlainDecimal) {
+  for (const char* v : {"DICT=050", "DICT=0x32", "GRID_DICTS='25 050'"}) {
+    auto r = run(makeCmd(*dir_, std::string("-n ") + v + " 2>&1"));
+    EXPECT_NE(r.exit_code, 0) << v << "\n" << r.output;
+    EXPECT_NE(r.output.find("expected a positive decimal integer without leading zeros"), std::string::npos)
+        << r.output;
+  }
+  EXPECT_FALSE(fs::exists(*dir_ / "work/runs/demo/us/fpfh/dict-train-k050"));
+}
+
 TEST_F(Pipeline, ChangedOptionsRerunOnlyWhatDependsOnThem) {
   // a describe option: describe and everything after it, not detect
   auto planned = plannedStages(*dir_, "DESCRIBE_OPTS='--param radius=0.06'");

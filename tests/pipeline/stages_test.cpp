@@ -122,3 +122,42 @@ TEST(Stages, DescribeClusterEncodeErrors) {
   expectFailsNaming(bin("cluster") + " --descriptors " + (d / "d.h5") + " -k 5 --out " + out, d / "d.h5", out,
                     "fewer than k = 5");
 }
+
+// Progress: under a pipe (not a terminal) plain lines every ~10 % and a final
+// totals line; nothing with --quiet. Output identical with and without it.
+TEST(Stages, ProgressLinesAndQuiet) {
+  TempDir d("progress");
+  const auto frames = kinectFrames();
+  std::string seq;
+  for (std::size_t i = 0; i < frames.size(); ++i)
+    seq += std::string(i ? "," : "") + R"({"id":"k)" + std::to_string(i) + R"(","cloud":")" + frames[i] +
+           R"(","label":"PO"})";
+  writeText(d / "m.json", R"({"classes":[{"code":"PO"}],"sequences":{"s":[)" + seq + "]}}");
+  auto r = run(bin("detect") + " --manifest " + (d / "m.json") + " --sequence s --detector us --out " + (d / "a.h5") +
+               " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("detect: 1/7 frames (14 %)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("frames/s, ETA "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("detect: done 7 frames in "), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find('\r'), std::string::npos) << "no in-place updates when stderr is not a terminal";
+  r = run(bin("detect") + " --quiet --in-flight 1 --manifest " + (d / "m.json") +
+          " --sequence s --detector us --out " + (d / "b.h5") + " 2>&1");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("frames/s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("detect: wrote"), std::string::npos) << "the result line stays:\n" << r.output;
+  EXPECT_EQ(readText(d / "a.h5"), readText(d / "b.h5")) << "--quiet and --in-flight change no byte";
+}
+
+// Integers are decimals: CLI11 alone reads 050 as 40 and 0x10 as 16.
+TEST(Stages, IntegerOptionsAreDecimalOnly) {
+  TempDir d("decimal");
+  for (const char* k : {"050", "0x10", "1e2"}) {
+    auto r = run(bin("cluster") + " --descriptors x.h5 -k " + k + " --out " + (d / "dict.h5") + " 2>&1");
+    EXPECT_NE(r.exit_code, 0) << k << ": " << r.output;
+    EXPECT_NE(r.output.find(k), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(d / "dict.h5"));
+  }
+  auto r = run(bin("detect") + " --threads 02 --manifest m.json --sequence s --out " + (d / "k.h5") + " 2>&1");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("leading zero"), std::string::npos) << r.output;
+}

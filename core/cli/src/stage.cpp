@@ -67,7 +67,7 @@ Json StageCli::optionsJson() const {
     if (lname == "help" || lname == "version" || lname == "threads" || lname == "in-flight" || lname == "quiet")
       continue;
     auto res = o->results();
-    if (o->get_type_size_max() == 0) {  // flag
+    if (o->get_expected_max() == 0) {  // flag
       j[lname] = o->count() > 0;
     } else if (o->get_items_expected_max() > 1 || o->get_expected_max() > 1) {
       j[lname] = res;
@@ -98,7 +98,7 @@ int StageCli::run(int argc, char** argv, const std::function<void()>& body) {
     std::string lname = o->get_lnames().front();
     if (lname == "help" || lname == "version") continue;
     std::string value;
-    if (o->get_type_size_max() == 0) {
+    if (o->get_expected_max() == 0) {
       value = o->count() > 0 ? "true" : "false";
     } else if (o->count() > 0) {
       for (const auto& r : o->results()) value += (value.empty() ? "" : " ") + r;
