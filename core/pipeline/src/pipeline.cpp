@@ -30,6 +30,15 @@ void finishProgress(Progress& p, StageTotals& t) {
   p.finish(extra);
 }
 
+/// The end of every streaming stage: the output renamed into place, the totals line.
+template <class Writer>
+StageTotals complete(Writer& writer, Progress& progress, StageTotals t, std::size_t frames) {
+  writer.commit();
+  t.frames = frames;
+  finishProgress(progress, t);
+  return t;
+}
+
 FrameCloud loadForFeature(const std::string& path, const Camera& camera, const Feature& f,
                           const std::string& feature) {
   auto frame = loadFrame(path, camera);
@@ -85,10 +94,7 @@ StageTotals detectSequence(const Manifest& m, const std::string& sequence, const
         slot[s] = {};
         progress.advance();
       });
-  writer.commit();
-  t.frames = n;
-  finishProgress(progress, t);
-  return t;
+  return complete(writer, progress, t, n);
 }
 
 StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& camera, const std::string& feature,
@@ -140,10 +146,7 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
         sl = {};
         progress.advance();
       });
-  writer.commit();
-  t.frames = n;
-  finishProgress(progress, t);
-  return t;
+  return complete(writer, progress, t, n);
 }
 
 StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const std::string& feature,
@@ -188,10 +191,7 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
         slot[s] = {};
         progress.advance();
       });
-  writer.commit();
-  t.frames = n;
-  finishProgress(progress, t);
-  return t;
+  return complete(writer, progress, t, n);
 }
 
 Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOptions& o, const Provenance& prov,
@@ -279,10 +279,7 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
         slot[s] = {};
         progress.advance();
       });
-  writer.commit();
-  t.frames = n;
-  finishProgress(progress, t);
-  return t;
+  return complete(writer, progress, t, n);
 }
 
 StageTotals classifySequence(const Model& model, const std::string& model_path, const std::string& histograms_path,
@@ -306,11 +303,7 @@ StageTotals classifySequence(const Model& model, const std::string& model_path, 
     writer.append(p);
     progress.advance(b - a);
   }
-  writer.commit();
-  StageTotals t;
-  t.frames = n;
-  finishProgress(progress, t);
-  return t;
+  return complete(writer, progress, StageTotals{}, n);
 }
 
 }  // namespace semloc
