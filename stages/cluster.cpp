@@ -14,7 +14,7 @@ int main(int argc, char** argv) {
   a.add_option("-k,--k", o.k, "dictionary size")->capture_default_str()->check(StageCli::decimal())->check(CLI::PositiveNumber);
   a.add_option("--seed", o.seed, "random seed (seeding and subsampling)")->capture_default_str()->check(StageCli::decimal());
   a.add_option("--max-iterations", o.max_iterations, "Lloyd iterations at most")->capture_default_str()->check(StageCli::decimal());
-  a.add_option("--tolerance", o.tolerance, "stop when inertia improves by less than this fraction")
+  a.add_option("--tolerance", o.tolerance, "stop when sum of squared centroid shifts <= this x mean variance of the data")
       ->capture_default_str();
   a.add_option("--max-samples", o.max_samples, "cluster a seeded subsample of at most this many descriptors (0 = all)")
       ->capture_default_str()->check(StageCli::decimal());

@@ -2,6 +2,10 @@
 
 #include "semloc/parallel.hpp"
 
+// the products run inside parallel blocks already: no threads of Eigen's own
+#define EIGEN_DONT_PARALLELIZE
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -34,10 +38,184 @@ inline float sqdist(const float* a, const float* b, std::size_t dim) {
 }
 
 constexpr std::size_t kBlock = 2048;  // fixed reduction blocks: results independent of threads
+constexpr std::size_t kRows = 512;    // rows per matrix product (all the centroids at once)
 
 // Uniform double in [0,1) from a 64-bit engine, identical on every platform
 // (std::uniform_real_distribution is not specified bit-exactly).
 double uniform01(std::mt19937_64& rng) { return double(rng() >> 11) * 0x1.0p-53; }
+
+// ---- distances by matrix products, made exact
+//
+// For a row x and a reference row c, both centred on a common float vector m
+// (x' = fl(x - m), c' = fl(c - m)), the estimate ‖x'‖² + ‖c'‖² - 2 x'·c' (the
+// dot product by the matrix product, everything in float) differs from the
+// exact sqdist(x, c) by at most
+//   γ_d N       the dot product: |error| ≤ γ_d Σ|x'c'| ≤ γ_d N / 2, times 2,
+//   + γ_d N     the two squared norms,
+//   + 4u N      the rounding of the centring,
+//   + 2γ_{d+4} N  sqdist's own rounding (its value is at most 2N),
+//   + 10u N     the float arithmetic combining them and comparing,
+// with N = ‖x'‖² + ‖c'‖², u = 2^-24, γ_n = n u / (1 - n u): about (4d + 24) u N.
+// The bound used is twice that and never below 1e-4 N, plus an absolute term
+// for underflow. Every centroid whose estimate is within the bounds of the
+// best one is checked with sqdist, in index order, so the result is exactly
+// the scan's (nearestCentroid), whatever the rounding of the product.
+constexpr double kHuge = 1e30;  // squared norms beyond this fall back to the exact scan
+double relBound(std::size_t dim) { return std::max(1e-4, 2.0 * (4.0 * double(dim) + 24.0) * 0x1.0p-24); }
+double absBound(std::size_t dim) { return double(dim + 8) * double(std::numeric_limits<float>::min()); }
+
+using RowMat = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// out = fl(x - m); returns ‖out‖², summed in float like sqdist (8 fixed lanes)
+double centre(const float* __restrict x, const float* __restrict m, std::size_t dim, float* __restrict out) {
+  float acc[8] = {0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f, 0.f};
+  std::size_t j = 0;
+  for (; j + 8 <= dim; j += 8)
+    for (std::size_t l = 0; l < 8; ++l) {
+      out[j + l] = x[j + l] - m[j + l];
+      acc[l] += out[j + l] * out[j + l];
+    }
+  float tail = 0.f;
+  for (; j < dim; ++j) {
+    out[j] = x[j] - m[j];
+    tail += out[j] * out[j];
+  }
+  return double(((acc[0] + acc[1]) + (acc[2] + acc[3])) + ((acc[4] + acc[5]) + (acc[6] + acc[7])) + tail);
+}
+
+// Centroids (or seeding candidates), centred on m, ready for the products.
+struct Reference {
+  const float* rows = nullptr;  // k x dim as given: the exact distances use these
+  std::size_t k = 0;
+  std::vector<float> centred;   // k x dim
+  std::vector<double> norm;     // ‖centred row‖²
+  std::vector<float> normf, rnorm;  // the same in float, and relBound * it
+  bool finite = true;           // every norm finite and below kHuge, else: exact scan
+};
+
+Reference makeReference(const float* rows, std::size_t k, std::size_t dim, const float* m) {
+  Reference r;
+  r.rows = rows;
+  r.k = k;
+  r.centred.resize(k * dim);
+  r.norm.resize(k);
+  r.normf.resize(k);
+  r.rnorm.resize(k);
+  const double rel = relBound(dim);
+  for (std::size_t c = 0; c < k; ++c) {
+    r.norm[c] = centre(rows + c * dim, m, dim, r.centred.data() + c * dim);
+    if (!(r.norm[c] < kHuge)) r.finite = false;  // also NaN
+    r.normf[c] = static_cast<float>(r.finite ? r.norm[c] : 0.0);
+    r.rnorm[c] = static_cast<float>(rel * double(r.normf[c]));
+  }
+  return r;
+}
+
+struct Scratch {
+  std::vector<float> xc, p;
+  std::vector<double> nx;
+};
+
+// s.xc = centred rows, s.nx = their squared norms, s.p = rows x ref.k dot products
+void products(const float* x, std::size_t rows, const Reference& ref, const float* m, std::size_t dim, Scratch& s) {
+  s.xc.resize(rows * dim);
+  s.nx.resize(rows);
+  s.p.resize(rows * ref.k);
+  for (std::size_t i = 0; i < rows; ++i) s.nx[i] = centre(x + i * dim, m, dim, s.xc.data() + i * dim);
+  Eigen::Map<const RowMat> X(s.xc.data(), Eigen::Index(rows), Eigen::Index(dim));
+  Eigen::Map<const RowMat> C(ref.centred.data(), Eigen::Index(ref.k), Eigen::Index(dim));
+  Eigen::Map<RowMat> P(s.p.data(), Eigen::Index(rows), Eigen::Index(ref.k));
+  P.noalias() = X * C.transpose();
+}
+
+// v[c] = nc[c] - 2 v[c], in place; returns the minimum of v[c] + rn[c]
+// (Eigen's reductions, vectorized; the minimum does not depend on the order)
+float combine(float* v, const float* nc, const float* rn, std::size_t k) {
+  Eigen::Map<Eigen::ArrayXf> V(v, Eigen::Index(k));
+  Eigen::Map<const Eigen::ArrayXf> NC(nc, Eigen::Index(k)), RN(rn, Eigen::Index(k));
+  V = NC - 2.f * V;
+  return (V + RN).minCoeff();
+}
+
+// how many c have v[c] - rn[c] <= thr
+std::size_t countBelow(const float* __restrict v, const float* __restrict rn, std::size_t k, float thr) {
+  std::uint32_t n = 0;
+  for (std::size_t c = 0; c < k; ++c) n += (v[c] - rn[c] <= thr) ? 1u : 0u;
+  return n;
+}
+
+// nearestCentroid for rows x[0..rows) against ref, serially, exactly.
+void assignRows(const float* x, std::size_t rows, const Reference& ref, const float* m, std::size_t dim,
+                std::uint32_t* labels, float* dist2, Scratch& s) {
+  const std::size_t k = ref.k;
+  if (!ref.finite || k == 0) {
+    for (std::size_t i = 0; i < rows; ++i) {
+      float d;
+      labels[i] = nearestCentroid(x + i * dim, ref.rows, k, dim, &d);
+      if (dist2) dist2[i] = d;
+    }
+    return;
+  }
+  const double rel = relBound(dim), abs = absBound(dim);
+  const float* nc = ref.normf.data();
+  const float* rn = ref.rnorm.data();
+  for (std::size_t r0 = 0; r0 < rows; r0 += kRows) {
+    const std::size_t b = std::min(kRows, rows - r0);
+    products(x + r0 * dim, b, ref, m, dim, s);
+    for (std::size_t i = 0; i < b; ++i) {
+      const float* xi = x + (r0 + i) * dim;
+      std::uint32_t best = 0;
+      float bd;
+      if (!(s.nx[i] < kHuge)) {
+        best = nearestCentroid(xi, ref.rows, k, dim, &bd);
+      } else {
+        // v_c = ‖c'‖² - 2 x'·c' estimates sqdist(x, c) - ‖x'‖² within
+        // ±(rn_c + the row's share e): the nearest centroid is among those
+        // with v_c - rn_c ≤ min over c of (v_c + rn_c) + 2e
+        float* v = s.p.data() + i * k;
+        const float minhi = combine(v, nc, rn, k);
+        const float thr = static_cast<float>(double(minhi) + 2.0 * (rel * s.nx[i] + abs));
+        const std::size_t candidates = countBelow(v, rn, k, thr);
+        std::size_t c;
+        if (candidates == 1) {
+          c = 0;
+          while (!(v[c] - rn[c] <= thr)) ++c;
+          best = static_cast<std::uint32_t>(c);
+          bd = sqdist(xi, ref.rows + c * dim, dim);
+        } else {  // the scan over the candidates only: same order, same tie rule
+          bd = std::numeric_limits<float>::infinity();
+          for (c = 0; c < k; ++c)
+            if (candidates == 0 || v[c] - rn[c] <= thr) {  // none (cannot happen): all
+              const float d = sqdist(xi, ref.rows + c * dim, dim);
+              if (d < bd) {
+                bd = d;
+                best = static_cast<std::uint32_t>(c);
+              }
+            }
+        }
+      }
+      labels[r0 + i] = best;
+      if (dist2) dist2[r0 + i] = bd;
+    }
+  }
+}
+
+// The mean of n rows, in double, rounded to float (the centre of the products).
+std::vector<float> meanRow(const float* x, std::size_t n, std::size_t dim, std::vector<double>* sum_out = nullptr) {
+  std::vector<double> sum(dim, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < dim; ++j) sum[j] += x[i * dim + j];
+  std::vector<float> m(dim, 0.f);
+  if (n > 0)
+    for (std::size_t j = 0; j < dim; ++j) {
+      sum[j] /= double(n);
+      m[j] = static_cast<float>(sum[j]);
+    }
+  if (sum_out) *sum_out = std::move(sum);
+  return m;
+}
+
+[[maybe_unused]] const bool eigen_ready = (Eigen::initParallel(), true);  // Eigen's cache sizes, before any thread asks
 
 }  // namespace
 
@@ -72,6 +250,17 @@ std::uint32_t nearestCentroid(const float* x, const float* c, std::size_t k, std
   return best;
 }
 
+void assignNearest(const float* x, std::size_t n, const float* centroids, std::size_t k, std::size_t dim,
+                   std::uint32_t* labels, float* dist2) {
+  if (n == 0) return;
+  const auto m = meanRow(centroids, k, dim);
+  const Reference ref = makeReference(centroids, k, dim, m.data());
+  parallelBlocks(n, kRows, [&](std::size_t b, std::size_t e) {
+    thread_local Scratch s;  // buffers only: every value is written before it is read
+    assignRows(x + b * dim, e - b, ref, m.data(), dim, labels + b, dist2 ? dist2 + b : nullptr, s);
+  });
+}
+
 KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const KMeansOptions& o) {
   if (o.k == 0) throw Error("k-means: k must be positive");
   if (n_all < o.k)
@@ -98,55 +287,125 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
   r.samples = n;
   r.centroids.assign(k * dim, 0.f);
 
-  // ---- k-means++ seeding
+  // the data's mean (the centre of the products) and the tolerance's scale:
+  // the mean over the dimensions of the per-dimension variance
+  std::vector<double> mu;
+  const std::vector<float> mean = meanRow(data, n, dim, &mu);
+  double var = 0;
+  {
+    std::vector<double> v(dim, 0.0);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < dim; ++j) {
+        const double d = double(row(i)[j]) - mu[j];
+        v[j] += d * d;
+      }
+    for (std::size_t j = 0; j < dim; ++j) var += v[j] / double(n);
+    var /= double(std::max<std::size_t>(dim, 1));
+  }
+  const double shift_tol = o.tolerance * var;
+
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  auto blockOf = [](std::size_t b) { return b / kBlock; };
+
+  // ---- greedy k-means++ seeding (Arthur & Vassilvitskii; scikit-learn's
+  // variant): each step draws 2 + floor(ln k) candidates with probability
+  // proportional to D² and keeps the one that leaves the smallest potential.
+  // Every D² is an exact sqdist; the products only skip the distances that
+  // provably cannot lower it.
   std::vector<float> d2(n);
-  std::size_t first = static_cast<std::size_t>(rng() % n);
+  const std::size_t first = static_cast<std::size_t>(rng() % n);
   std::copy_n(row(first), dim, r.centroids.data());
-  parallelFor(n, [&](std::size_t i) { d2[i] = sqdist(row(i), r.centroids.data(), dim); });
+  parallelFor(n, [&](std::size_t i) { d2[i] = sqdist(row(i), r.centroids.data(), dim); }, 256);
+  const std::size_t trials = 2 + static_cast<std::size_t>(std::floor(std::log(double(k))));
+  std::vector<double> cum(n), bpot(blocks * trials);
+  std::vector<float> cand(trials * n), trial_rows(trials * dim);
+  std::vector<std::size_t> ids;
+  const double rel = relBound(dim), abs = absBound(dim);
   for (std::size_t c = 1; c < k; ++c) {
-    double total = 0;
-    for (float v : d2) total += v;
-    std::size_t chosen = 0;
+    double acc = 0;
+    for (std::size_t i = 0; i < n; ++i) cum[i] = acc += d2[i];
+    const double total = acc;
+    ids.clear();
     if (total > 0) {
-      double target = uniform01(rng) * total, acc = 0;
-      chosen = n - 1;
-      for (std::size_t i = 0; i < n; ++i) {
-        acc += d2[i];
-        if (acc > target) {
-          chosen = i;
-          break;
+      for (std::size_t t = 0; t < trials; ++t) {
+        const double target = uniform01(rng) * total;
+        std::size_t i = static_cast<std::size_t>(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin());
+        if (i >= n) {  // rounding at the very end: the last point with mass
+          i = n - 1;
+          while (i > 0 && d2[i] <= 0) --i;
         }
+        ids.push_back(i);
       }
     } else {
-      chosen = static_cast<std::size_t>(rng() % n);  // all points coincide with centroids
+      ids.push_back(static_cast<std::size_t>(rng() % n));  // all points coincide with centroids
     }
-    float* cc = r.centroids.data() + c * dim;
-    std::copy_n(row(chosen), dim, cc);
-    parallelFor(n, [&](std::size_t i) { d2[i] = std::min(d2[i], sqdist(row(i), cc, dim)); });
+    const std::size_t T = ids.size();
+    for (std::size_t t = 0; t < T; ++t) std::copy_n(row(ids[t]), dim, trial_rows.data() + t * dim);
+    const Reference ref = makeReference(trial_rows.data(), T, dim, mean.data());
+    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
+      thread_local Scratch s;
+      double* pot = bpot.data() + blockOf(b0) * T;
+      std::fill(pot, pot + T, 0.0);
+      for (std::size_t r0 = b0; r0 < b1; r0 += kRows) {
+        const std::size_t rows = std::min(kRows, b1 - r0);
+        if (ref.finite) products(row(r0), rows, ref, mean.data(), dim, s);
+        for (std::size_t ii = 0; ii < rows; ++ii) {
+          const std::size_t i = r0 + ii;
+          const bool est = ref.finite && s.nx[ii] < kHuge;
+          for (std::size_t t = 0; t < T; ++t) {
+            float v = d2[i];
+            bool exact = true;
+            if (est) {  // skipped when even the lower bound is beyond d2[i]
+              const double nn = s.nx[ii] + ref.norm[t];
+              const double lower = nn - 2.0 * double(s.p[ii * T + t]) - (rel * nn + abs);
+              exact = !(lower > double(d2[i]));
+            }
+            if (exact) v = std::min(d2[i], sqdist(row(i), trial_rows.data() + t * dim, dim));
+            cand[t * n + i] = v;
+            pot[t] += v;
+          }
+        }
+      }
+    });
+    std::size_t best = 0;
+    double best_pot = std::numeric_limits<double>::infinity();
+    for (std::size_t t = 0; t < T; ++t) {
+      double p = 0;
+      for (std::size_t b = 0; b < blocks; ++b) p += bpot[b * T + t];
+      if (p < best_pot) {
+        best_pot = p;
+        best = t;
+      }
+    }
+    std::copy_n(row(ids[best]), dim, r.centroids.data() + c * dim);
+    std::copy_n(cand.data() + best * n, n, d2.data());
   }
 
   // ---- Lloyd
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<double> bsum(blocks * k * dim), binert(blocks);
   std::vector<std::uint64_t> bcount(blocks * k);
+  std::vector<std::uint32_t> labels(n), prev_labels;
   // Each pass assigns every point to its nearest centroid (which also gives the
   // statistics of the current centroids), then stops or moves the centroids:
   // at most max_iterations moves, so the result's statistics always describe
-  // the centroids returned.
+  // the centroids returned. It stops when no assignment changed, or when the
+  // last move shifted the centroids by at most shift_tol (squared, summed).
   const std::uint32_t max_moves = std::max<std::uint32_t>(1, o.max_iterations);
-  double prev = std::numeric_limits<double>::infinity();
+  double shift = std::numeric_limits<double>::infinity();
   for (std::uint32_t it = 0;; ++it) {
-    parallelFor(blocks, [&](std::size_t b) {
+    const Reference ref = makeReference(r.centroids.data(), k, dim, mean.data());
+    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
+      const std::size_t b = blockOf(b0);
+      thread_local Scratch sc;
+      assignRows(row(b0), b1 - b0, ref, mean.data(), dim, labels.data() + b0, d2.data() + b0, sc);
       double* s = bsum.data() + b * k * dim;
       std::uint64_t* cnt = bcount.data() + b * k;
       std::fill(s, s + k * dim, 0.0);
       std::fill(cnt, cnt + k, 0);
       double in = 0;
-      for (std::size_t i = b * kBlock; i < std::min(n, (b + 1) * kBlock); ++i) {
-        float dd;
-        auto l = nearestCentroid(row(i), r.centroids.data(), k, dim, &dd);
-        d2[i] = dd;
-        in += dd;
+      for (std::size_t i = b0; i < b1; ++i) {
+        const std::uint32_t l = labels[i];
+        in += d2[i];
         ++cnt[l];
         const float* x = row(i);
         double* sl = s + l * dim;
@@ -165,13 +424,16 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
     r.iterations = std::min(it + 1, max_moves);
     r.inertia = inertia;
     r.cluster_size = count;
-    bool converged = prev < std::numeric_limits<double>::infinity() && prev - inertia <= o.tolerance * prev;
-    prev = inertia;
+    const bool converged = it > 0 && (labels == prev_labels || shift <= shift_tol);
     if (converged || it == max_moves) break;
+    labels.swap(prev_labels);
+    labels.resize(n);
     // update; an empty cluster takes the point farthest from its centroid
+    shift = 0;
     std::vector<char> taken(n, 0);
     for (std::size_t c = 0; c < k; ++c) {
       float* cc = r.centroids.data() + c * dim;
+      std::vector<float> old(cc, cc + dim);
       if (count[c] > 0) {
         for (std::size_t j = 0; j < dim; ++j) cc[j] = static_cast<float>(sum[c * dim + j] / double(count[c]));
       } else {
@@ -185,6 +447,10 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
         taken[far] = 1;
         d2[far] = 0.f;
         std::copy_n(row(far), dim, cc);
+      }
+      for (std::size_t j = 0; j < dim; ++j) {
+        const double d = double(cc[j]) - double(old[j]);
+        shift += d * d;
       }
     }
   }

@@ -238,8 +238,10 @@ Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOpti
 
 std::vector<float> encodeFrame(const float* x, std::size_t rows, const Dictionary& dict) {
   const std::size_t k = dict.k;
+  std::vector<std::uint32_t> label(rows);
+  assignNearest(x, rows, dict.centroids.data(), k, dict.dim, label.data());  // = nearestCentroid row by row
   std::vector<std::uint64_t> count(k, 0);
-  for (std::size_t j = 0; j < rows; ++j) ++count[nearestCentroid(x + j * dict.dim, dict.centroids.data(), k, dict.dim)];
+  for (auto l : label) ++count[l];
   std::vector<float> row(k, 0.f);
   if (rows == 0) return row;
   for (std::size_t c = 0; c < k; ++c) row[c] = static_cast<float>(double(count[c]) / double(rows));

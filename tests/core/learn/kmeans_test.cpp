@@ -4,6 +4,8 @@
 #include <tbb/global_control.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
 #include <random>
 
 #include "semloc/error.hpp"
@@ -22,7 +24,147 @@ std::vector<float> blobs(const std::vector<std::array<float, 3>>& centres, std::
       for (int j = 0; j < 3; ++j) out.push_back(c[j] + nd(rng));
   return out;
 }
+
+// assignNearest against nearestCentroid on every row: labels and distances bit for bit
+void expectSameAsScan(const std::vector<float>& x, const std::vector<float>& c, std::size_t dim,
+                      const std::string& what) {
+  const std::size_t n = x.size() / dim, k = c.size() / dim;
+  std::vector<std::uint32_t> label(n, 12345);
+  std::vector<float> d(n, -1.f);
+  assignNearest(x.data(), n, c.data(), k, dim, label.data(), d.data());
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    float e;
+    const auto l = nearestCentroid(x.data() + i * dim, c.data(), k, dim, &e);
+    if (l != label[i] || !(e == d[i] || (std::isnan(e) && std::isnan(d[i])))) {
+      if (++bad <= 5) ADD_FAILURE() << what << ": row " << i << " scan " << l << " (" << e << ") blocks " << label[i] << " (" << d[i] << ")";
+    }
+  }
+  EXPECT_EQ(bad, 0u) << what;
+  std::vector<std::uint32_t> only(n);
+  assignNearest(x.data(), n, c.data(), k, dim, only.data());  // without distances
+  EXPECT_EQ(only, label) << what;
+}
+
+std::vector<float> uniformRows(std::size_t n, std::size_t dim, float lo, float hi, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(lo, hi);
+  std::vector<float> v(n * dim);
+  for (auto& f : v) f = u(rng);
+  return v;
+}
+
+// FPFH-like rows: `parts` sub-histograms of `bins` bins each summing to 100,
+// most of the mass in a few bins (many exact zeros)
+std::vector<float> histogramRows(std::size_t n, std::size_t parts, std::size_t bins, std::uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<std::size_t> pick(0, bins - 1);
+  std::uniform_int_distribution<int> hits(1, 12);
+  std::vector<float> v(n * parts * bins, 0.f);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t p = 0; p < parts; ++p) {
+      float* h = v.data() + (i * parts + p) * bins;
+      const int m = hits(rng);
+      for (int q = 0; q < m; ++q) h[pick(rng)] += 100.f / float(m);
+    }
+  return v;
+}
 }  // namespace
+
+TEST(AssignNearest, EqualsTheScanOnRandomData) {
+  for (std::size_t dim : {1u, 3u, 7u, 8u, 33u, 250u}) {
+    for (std::size_t k : {1u, 2u, 17u, 50u}) {
+      const std::size_t n = dim > 100 ? 1500 : 3001;  // not a multiple of the block
+      auto x = uniformRows(n, dim, -1.f, 1.f, std::uint32_t(dim * 100 + k));
+      auto c = uniformRows(k, dim, -0.3f, 0.3f, std::uint32_t(dim * 100 + k + 7));
+      expectSameAsScan(x, c, dim, "dim " + std::to_string(dim) + " k " + std::to_string(k));
+    }
+  }
+  // far from the origin: the products cancel badly without centring
+  auto x = uniformRows(2000, 33, 1000.f, 1001.f, 5);
+  auto c = uniformRows(40, 33, 1000.4f, 1000.6f, 6);
+  expectSameAsScan(x, c, 33, "offset");
+  // centroids among the points and points on the centroids
+  auto y = uniformRows(1000, 12, 0.f, 1.f, 8);
+  std::vector<float> cy(y.begin(), y.begin() + 30 * 12);
+  expectSameAsScan(y, cy, 12, "centroids are points");
+}
+
+TEST(AssignNearest, TiesGoToTheLowerIndexLikeTheScan) {
+  const std::size_t dim = 5;
+  // duplicate centroids, and points exactly halfway between two centroids
+  std::vector<float> c = uniformRows(6, dim, -2.f, 2.f, 3);
+  std::vector<float> dup(c.begin() + 2 * dim, c.begin() + 3 * dim);
+  c.insert(c.begin() + 4 * dim, dup.begin(), dup.end());  // centroid 4 = centroid 2
+  c.insert(c.end(), dup.begin(), dup.end());              // and the last one too
+  c.insert(c.begin(), c.begin() + dim, c.begin() + 2 * dim);  // centroid 0 = centroid 1
+  auto x = uniformRows(2000, dim, -2.f, 2.f, 4);
+  for (std::size_t i = 0; i < 200; ++i) std::copy_n(c.begin() + (i % (c.size() / dim)) * dim, dim, x.begin() + i * dim);
+  expectSameAsScan(x, c, dim, "duplicates");
+  // integer grid: many exactly equal distances
+  std::vector<float> g, gc;
+  for (int a = -3; a <= 3; ++a)
+    for (int b = -3; b <= 3; ++b)
+      for (int e = -3; e <= 3; ++e) g.insert(g.end(), {float(a), float(b), float(e)});
+  for (int a = -2; a <= 2; a += 2)
+    for (int b = -2; b <= 2; b += 2) gc.insert(gc.end(), {float(a), float(b), 0.f, float(b), float(a), 1.f});
+  expectSameAsScan(g, gc, 3, "grid");
+  // one centroid repeated k times: everything goes to 0
+  std::vector<float> same;
+  for (int q = 0; q < 9; ++q) same.insert(same.end(), dup.begin(), dup.end());
+  expectSameAsScan(x, same, dim, "all equal");
+}
+
+TEST(AssignNearest, EqualsTheScanOnHistograms) {
+  auto x = histogramRows(4000, 3, 11, 21);  // 33 bins, like FPFH
+  // centroids: k-means of the same kind of data (means of histograms) and raw rows
+  KMeansOptions o;
+  o.k = 50;
+  o.max_iterations = 5;
+  auto r = kmeans(x.data(), 4000, 33, o);
+  expectSameAsScan(x, r.centroids, 33, "fpfh-like vs k-means centroids");
+  std::vector<float> raw(x.begin(), x.begin() + 50 * 33);
+  expectSameAsScan(x, raw, 33, "fpfh-like vs rows");
+  auto w = histogramRows(1200, 1, 125, 22);  // PFH-like, 125 bins, sparse
+  std::vector<float> rw(w.begin() + 100 * 125, w.begin() + 300 * 125);
+  expectSameAsScan(w, rw, 125, "pfh-like");
+}
+
+TEST(AssignNearest, NonFiniteFallsBackToTheScan) {
+  const std::size_t dim = 4;
+  auto x = uniformRows(700, dim, -1.f, 1.f, 30);
+  auto c = uniformRows(6, dim, -1.f, 1.f, 31);
+  x[3 * dim + 1] = std::numeric_limits<float>::quiet_NaN();
+  x[10 * dim] = std::numeric_limits<float>::infinity();
+  x[11 * dim + 2] = 3e37f;
+  expectSameAsScan(x, c, dim, "bad rows");
+  c[2 * dim + 3] = std::numeric_limits<float>::quiet_NaN();
+  expectSameAsScan(x, c, dim, "bad centroid");
+  std::vector<std::uint32_t> none;
+  assignNearest(x.data(), 0, c.data(), 6, dim, none.data());  // no rows: nothing to do
+}
+
+TEST(KMeans, StatisticsDescribeTheReturnedCentroids) {
+  auto x = histogramRows(6000, 3, 11, 40);
+  KMeansOptions o;
+  o.k = 20;
+  o.seed = 3;
+  auto r = kmeans(x.data(), 6000, 33, o);
+  EXPECT_LT(r.iterations, o.max_iterations);  // converged
+  std::vector<std::uint32_t> label(6000);
+  std::vector<float> d(6000);
+  assignNearest(x.data(), 6000, r.centroids.data(), 20, 33, label.data(), d.data());
+  std::vector<std::uint64_t> count(20, 0);
+  for (auto l : label) ++count[l];
+  EXPECT_EQ(count, r.cluster_size);
+  double inertia = 0;
+  for (auto v : d) inertia += v;
+  EXPECT_NEAR(inertia, r.inertia, 1e-9 * inertia);
+  o.max_iterations = 2;
+  auto two = kmeans(x.data(), 6000, 33, o);
+  EXPECT_EQ(two.iterations, 2u);
+  EXPECT_GE(two.inertia, r.inertia);
+}
 
 TEST(KMeans, RecoversWellSeparatedClusters) {
   std::vector<std::array<float, 3>> centres = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {0, 0, 10}, {10, 10, 10}};
@@ -64,6 +206,21 @@ TEST(KMeans, DeterministicAcrossThreadCountsAndSeedMatters) {
   o.seed = 12;
   c = kmeans(data.data(), data.size() / 3, 3, o);
   EXPECT_NE(a.centroids, c.centroids);
+  // histograms of 33 bins, several product blocks and reduction blocks
+  auto h = histogramRows(5000, 3, 11, 9);
+  o.k = 30;
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+    a = kmeans(h.data(), 5000, 33, o);
+  }
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
+    b = kmeans(h.data(), 5000, 33, o);
+  }
+  EXPECT_EQ(a.centroids, b.centroids);
+  EXPECT_EQ(a.iterations, b.iterations);
+  EXPECT_EQ(a.inertia, b.inertia);
+  EXPECT_EQ(a.cluster_size, b.cluster_size);
 }
 
 TEST(KMeans, SubsamplesAndRejectsTooFewPoints) {

@@ -1,7 +1,8 @@
 #pragma once
-// k-means for the dictionary of 3D words: k-means++ seeding, Lloyd iterations.
-// Deterministic for a seed whatever the thread count: assignments are
-// independent per point and centroid sums are reduced in fixed blocks, in order.
+// k-means for the dictionary of 3D words: greedy k-means++ seeding, Lloyd
+// iterations (the scheme of scikit-learn's KMeans). Deterministic for a seed
+// whatever the thread count: assignments are exact and independent per point
+// (see assignNearest), and sums are reduced in fixed blocks, in order.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -12,7 +13,10 @@ struct KMeansOptions {
   std::uint32_t k = 50;
   std::uint64_t seed = 1;
   std::uint32_t max_iterations = 100;
-  double tolerance = 1e-4;          // stop when inertia improves by less than this fraction
+  // Lloyd stops when no assignment changes, or when the squared centroid shift
+  // summed over the centroids is at most tolerance x (the mean over the
+  // dimensions of the per-dimension variance of the clustered data).
+  double tolerance = 1e-4;
   std::uint64_t max_samples = 100000; // seeded subsample of the input when larger (0 = use all)
 };
 
@@ -46,5 +50,16 @@ KMeansResult kmeans(const float* data, std::size_t n, std::size_t dim, const KMe
 /// Index of the nearest centroid (squared L2) of one vector; ties go to the lower index.
 std::uint32_t nearestCentroid(const float* x, const float* centroids, std::size_t k, std::size_t dim,
                               float* dist2 = nullptr);
+
+/// nearestCentroid for each of n rows (row-major, dim floats) at once, with the
+/// same results bit for bit: labels[i] (and dist2[i], the exact squared distance
+/// of the chosen centroid, when dist2 is not null). The distances are estimated
+/// by matrix products, blocks of rows against all centroids, and every centroid
+/// the rounding bound of the estimate cannot rule out is checked with the
+/// exact distance; blocks are fixed by n, so the result is independent of the
+/// thread count. Rows or centroids that are not finite (or beyond ~1e15 in
+/// norm) fall back to the exact per-row scan.
+void assignNearest(const float* x, std::size_t n, const float* centroids, std::size_t k, std::size_t dim,
+                   std::uint32_t* labels, float* dist2 = nullptr);
 
 }  // namespace semloc
