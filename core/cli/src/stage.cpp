@@ -3,6 +3,8 @@
 #include <pcl/console/print.h>
 #include <tbb/global_control.h>
 
+#include <malloc.h>
+
 #include <iostream>
 #include <memory>
 
@@ -87,6 +89,12 @@ int StageCli::run(int argc, char** argv, const std::function<void()>& body) {
     return app_.exit(e);
   }
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
+  // glibc raises its mmap threshold each time a large block is freed, after
+  // which big per-frame buffers come from the heaps and fragment them: peak
+  // RSS then creeps up with the number of frames (measured: +8.8 MB over 264
+  // more frames of describe fpfh, flat with a fixed threshold). A fixed
+  // threshold keeps large buffers mmapped and returned to the system on free.
+  mallopt(M_MMAP_THRESHOLD, 1 << 20);
   Progress::setQuiet(quiet_);
   stream_.progress = quiet_ ? "" : name_;
   std::unique_ptr<tbb::global_control> gc;
