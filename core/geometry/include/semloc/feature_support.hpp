@@ -13,6 +13,7 @@
 
 #include "semloc/cloud.hpp"
 #include "semloc/error.hpp"
+#include "semloc/parallel.hpp"
 #include "semloc/params.hpp"
 #include "semloc/plugins.hpp"
 
@@ -65,47 +66,70 @@ double checkedPositive(const Params& p, const std::string& name, const std::stri
 /// the frame's search surface. Keypoints with fewer than min_neighbours
 /// surface points within radius, and descriptors with a non-finite value, are
 /// not written but counted in dropped. `values(sig)` gives the dim floats of a
-/// descriptor. The estimator is configured here (input, indices, surface,
-/// normals, search, radius); set its own options before calling.
-template <class Estimator, class Signature, class Values>
-FeatureOutput computeLocalFeature(Estimator& est, const FeatureInput& in, int dim, double radius, double voxel,
-                                  long long min_neighbours, Values values) {
+/// descriptor. `make()` returns an estimator with its own options set; it is
+/// configured here (input, indices, surface, normals, search, radius).
+///
+/// One frame uses every core: the neighbour counts run in parallel, and the
+/// kept keypoints are cut into at most kFeatureChunks consecutive chunks (cut
+/// by their number alone), each computed by its own estimator in parallel over
+/// the shared, read-only surface and kd-tree, and joined in order. A
+/// descriptor depends only on its keypoint and the surface, never on the
+/// chunk, so the output is the same whatever the chunks and threads.
+inline constexpr std::size_t kFeatureChunks = 8;
+inline constexpr std::size_t kFeatureMinChunk = 256;
+
+template <class MakeEstimator, class Signature, class Values>
+FeatureOutput computeLocalFeature(const MakeEstimator& make, const FeatureInput& in, int dim, double radius,
+                                  double voxel, long long min_neighbours, Values values) {
   FeatureOutput out;
   if (in.keypoints.size() == 0) return out;
   const Surface s = makeSurface(in.frame, in.normals, voxel);
   auto kp = keypointCloud(in.frame, in.keypoints, s);
-  auto idx = std::make_shared<pcl::Indices>();
-  pcl::Indices nn;
-  std::vector<float> d2;
   const long long need = std::max<long long>(min_neighbours, 1);
+  std::vector<char> keep(kp->size(), 0);
+  parallelBlocks(kp->size(), 512, [&](std::size_t a, std::size_t b) {
+    pcl::Indices nn;
+    std::vector<float> d2;
+    for (std::size_t i = a; i < b; ++i) keep[i] = surfaceNeighbours(s, (*kp)[i], radius, nn, d2) >= need;
+  });
+  pcl::Indices idx;
   for (std::size_t i = 0; i < kp->size(); ++i) {
-    if (surfaceNeighbours(s, (*kp)[i], radius, nn, d2) >= need)
-      idx->push_back(static_cast<pcl::index_t>(i));
+    if (keep[i])
+      idx.push_back(static_cast<pcl::index_t>(i));
     else
       ++out.dropped;
   }
-  if (idx->empty()) return out;
-  est.setInputCloud(kp);
-  est.setIndices(idx);
-  est.setSearchSurface(s.cloud);
-  est.setInputNormals(s.normals);
-  est.setSearchMethod(s.tree);
-  est.setRadiusSearch(radius);
-  pcl::PointCloud<Signature> desc;
-  est.compute(desc);
-  if (desc.size() != idx->size())
-    fail(in.frame.path, "feature estimator returned " + std::to_string(desc.size()) + " descriptors for " +
-                            std::to_string(idx->size()) + " keypoints");
-  out.values.reserve(desc.size() * static_cast<std::size_t>(dim));
-  for (std::size_t k = 0; k < desc.size(); ++k) {
-    const float* h = values(desc[k]);
-    if (!allFinite(h, static_cast<std::size_t>(dim))) {
-      ++out.dropped;
-      continue;
+  if (idx.empty()) return out;
+  const std::size_t chunk =
+      std::max(kFeatureMinChunk, (idx.size() + kFeatureChunks - 1) / kFeatureChunks);
+  const std::size_t nchunks = (idx.size() + chunk - 1) / chunk;
+  std::vector<pcl::PointCloud<Signature>> part(nchunks);
+  parallelFor(nchunks, [&](std::size_t c) {
+    auto est = make();
+    auto ci = std::make_shared<pcl::Indices>(idx.begin() + c * chunk,
+                                             idx.begin() + std::min(idx.size(), (c + 1) * chunk));
+    est.setInputCloud(kp);
+    est.setIndices(ci);
+    est.setSearchSurface(s.cloud);
+    est.setInputNormals(s.normals);
+    est.setSearchMethod(s.tree);  // built over s.cloud: the estimators only search it
+    est.setRadiusSearch(radius);
+    est.compute(part[c]);
+    if (part[c].size() != ci->size())
+      fail(in.frame.path, "feature estimator returned " + std::to_string(part[c].size()) + " descriptors for " +
+                              std::to_string(ci->size()) + " keypoints");
+  });
+  out.values.reserve(idx.size() * static_cast<std::size_t>(dim));
+  for (std::size_t c = 0; c < nchunks; ++c)
+    for (std::size_t k = 0; k < part[c].size(); ++k) {
+      const float* h = values(part[c][k]);
+      if (!allFinite(h, static_cast<std::size_t>(dim))) {
+        ++out.dropped;
+        continue;
+      }
+      out.values.insert(out.values.end(), h, h + dim);
+      out.keypoint.push_back(static_cast<std::int64_t>(idx[c * chunk + k]));
     }
-    out.values.insert(out.values.end(), h, h + dim);
-    out.keypoint.push_back(static_cast<std::int64_t>((*idx)[k]));
-  }
   return out;
 }
 

@@ -64,9 +64,8 @@ class PclFeature final : public Feature {
   bool needsColor() const override { return needs_color_; }
 
   FeatureOutput compute(const FeatureInput& in) const override {
-    Estimator est = make_();
-    return computeLocalFeature<Estimator, Signature>(est, in, dim(), radius_, voxel_, min_nn_,
-                                                     [](const Signature& s) { return detail::pclDescriptorValues(s); });
+    return computeLocalFeature<MakeEstimator, Signature>(
+        make_, in, dim(), radius_, voxel_, min_nn_, [](const Signature& s) { return detail::pclDescriptorValues(s); });
   }
 
  private:
