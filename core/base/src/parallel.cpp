@@ -4,15 +4,8 @@
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
-#include <tbb/task_group.h>
 
 #include <algorithm>
-#include <mutex>
-#include <optional>
-#include <string>
-#include <utility>
-
-#include "semloc/error.hpp"
 
 namespace semloc {
 
@@ -30,27 +23,6 @@ void parallelBlocks(std::size_t n, std::size_t block, const std::function<void(s
   if (block == 0) block = n;
   const std::size_t nb = (n + block - 1) / block;
   parallelFor(nb, [&](std::size_t b) { fn(b * block, std::min(n, (b + 1) * block)); });
-}
-
-void parallelForLowestError(std::size_t n, const std::function<void(std::size_t)>& fn) {
-  std::mutex mu;
-  std::optional<std::pair<std::size_t, std::string>> first;
-  tbb::task_group_context ctx;
-  tbb::parallel_for(
-      tbb::blocked_range<std::size_t>(0, n, 1),
-      [&](const tbb::blocked_range<std::size_t>& r) {
-        for (std::size_t i = r.begin(); i != r.end(); ++i) {
-          try {
-            fn(i);
-          } catch (const std::exception& e) {
-            std::lock_guard lock(mu);
-            if (!first || i < first->first) first = {i, e.what()};
-            ctx.cancel_group_execution();
-          }
-        }
-      },
-      ctx);
-  if (first) throw Error(first->second);
 }
 
 void orderedPipeline(std::size_t n, std::size_t in_flight, const StepFn& load, const StepFn& work,

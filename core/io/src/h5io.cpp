@@ -1,11 +1,9 @@
 #include "semloc/h5io.hpp"
 
 #include <hdf5.h>
-#include <unistd.h>
 
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <algorithm>
 #include <cstring>
 #include <numeric>

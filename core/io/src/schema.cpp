@@ -4,7 +4,6 @@
 
 #include "semloc/error.hpp"
 #include "semloc/h5io.hpp"
-#include "semloc/plugins.hpp"
 
 namespace semloc {
 

@@ -18,11 +18,6 @@ void parallelFor(std::size_t n, const std::function<void(std::size_t)>& fn, std:
 /// so per-block partial results reduced in block order are deterministic.
 void parallelBlocks(std::size_t n, std::size_t block, const std::function<void(std::size_t, std::size_t)>& fn);
 
-/// Like parallelFor, but when several indices fail the error rethrown is the
-/// one of the lowest index among those that ran (its message is kept, its type
-/// becomes semloc::Error); the tasks not yet started are cancelled.
-void parallelForLowestError(std::size_t n, const std::function<void(std::size_t)>& fn);
-
 /// Streams items 0..n-1 through three steps: load(i, slot) one at a time in
 /// order (e.g. reading the input file, which HDF5 does not allow in parallel),
 /// work(i, slot) in parallel, sink(i, slot) one at a time in order (e.g.
