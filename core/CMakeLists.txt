@@ -47,6 +47,14 @@ semloc_layer(base PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS TBB::tbb
 target_compile_definitions(semloc_base PUBLIC SEMLOC_VERSION="${PROJECT_VERSION}")
 semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5)
 semloc_layer(geometry LAYERS io base)
+# The pair-feature loops: vectorized (-O3; sqrt without errno; selects
+# if-converted, as no FP trap is enabled) and with no fused multiply-add (the
+# float operations of PCL, on every target). None of these changes a value,
+# and none is an ISA flag: PCL's flags stay the only ones (Eigen alignment).
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_features.cpp
+    PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
+endif()
 semloc_layer(learn LAYERS io base)
 semloc_layer(report LAYERS learn io base)
 semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm)

@@ -15,7 +15,7 @@ inline bool finiteNormal(const pcl::Normal& n) {
 }
 }  // namespace
 
-Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel) {
+Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel, bool build_tree) {
   const Cloud& c = *frame.cloud;
   if (normals.size() != c.size())
     fail(frame.path, "normals (" + std::to_string(normals.size()) + ") do not match the cloud (" +
@@ -70,7 +70,7 @@ Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxe
   s.cloud->is_dense = true;
   s.normals->is_dense = true;
   s.index = std::move(keep);
-  if (!s.cloud->empty()) {
+  if (build_tree && !s.cloud->empty()) {
     s.tree = std::make_shared<pcl::search::KdTree<PointT>>(true);
     s.tree->setInputCloud(s.cloud);
   }
@@ -146,6 +146,19 @@ ParamSpec minNeighboursSpec() {
   return {"min_neighbours", 5,
           "a descriptor whose support radius holds fewer surface points is not written (counted as dropped)",
           0};
+}
+
+ParamSpec backendSpec() {
+  return {"backend", "native",
+          "native = semloc's own implementation (PCL's descriptors within 1e-5, same dropped keypoints, "
+          "faster) | pcl = the PCL estimator"};
+}
+
+bool nativeBackend(const Params& p, const std::string& owner) {
+  const std::string b = p.str("backend");
+  if (b == "native") return true;
+  if (b == "pcl") return false;
+  throw Error(owner + ": parameter backend must be native or pcl, not '" + b + "'");
 }
 
 ParamSpecs concatSpecs(ParamSpecs base, const ParamSpecs& extra) {

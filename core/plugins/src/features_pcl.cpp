@@ -6,30 +6,42 @@
 #include <pcl/features/pfhrgb.h>
 #include <pcl/features/shot_omp.h>
 
+#include "semloc/pair_features.hpp"
 #include "semloc/pcl_feature.hpp"
 
 using semloc::PointT;
 
-// "fpfh": Fast Point Feature Histograms (OMP version, one thread), 33 bins.
+// "fpfh": Fast Point Feature Histograms, 33 bins: semloc's own (the default)
+// or pcl::FPFHEstimationOMP with one thread (backend=pcl).
 SEMLOC_REGISTER(Feature, {semloc::pclFeature(
-                             "fpfh", "Fast Point Feature Histogram (pcl::FPFHEstimationOMP, 1 thread), 33 bins",
+                             "fpfh",
+                             "Fast Point Feature Histogram, 33 bins (semloc's own = pcl::FPFHEstimation's "
+                             "numbers; backend=pcl: pcl::FPFHEstimationOMP, 1 thread)",
                              {"radius", 0.05, "support radius in metres"}, /*needs_color=*/false,
-                             [] { return pcl::FPFHEstimationOMP<PointT, pcl::Normal, pcl::FPFHSignature33>(1); })})
+                             [] { return pcl::FPFHEstimationOMP<PointT, pcl::Normal, pcl::FPFHSignature33>(1); },
+                             &semloc::nativeFpfh)})
 
-// "pfh": Point Feature Histograms (PCL has no OMP version), 125 bins. Its cost
-// grows with the square of the neighbourhood: surface_voxel bounds it.
+// "pfh": Point Feature Histograms, 125 bins: semloc's own or (backend=pcl)
+// pcl::PFHEstimation. Its cost grows with the square of the neighbourhood:
+// surface_voxel bounds it.
 SEMLOC_REGISTER(Feature, {semloc::pclFeature(
-                             "pfh", "Point Feature Histogram (pcl::PFHEstimation), 125 bins",
+                             "pfh",
+                             "Point Feature Histogram, 125 bins (semloc's own = pcl::PFHEstimation's numbers; "
+                             "backend=pcl: pcl::PFHEstimation)",
                              {"radius", 0.05, "support radius in metres"}, /*needs_color=*/false,
-                             [] { return pcl::PFHEstimation<PointT, pcl::Normal, pcl::PFHSignature125>(); })})
+                             [] { return pcl::PFHEstimation<PointT, pcl::Normal, pcl::PFHSignature125>(); },
+                             &semloc::nativePfh)})
 
-// "pfhrgb": PFH with colour ratios (PCL has no OMP version), 250 bins: 125
-// geometric + 125 colour. PCL writes zeros for an empty neighbourhood; those
-// keypoints are dropped (min_neighbours).
+// "pfhrgb": PFH with colour ratios, 250 bins: 125 geometric + 125 colour;
+// semloc's own or (backend=pcl) pcl::PFHRGBEstimation. PCL writes zeros for
+// an empty neighbourhood; those keypoints are dropped (min_neighbours).
 SEMLOC_REGISTER(Feature, {semloc::pclFeature(
-                             "pfhrgb", "PFH with RGB colour ratios (pcl::PFHRGBEstimation), 250 bins",
+                             "pfhrgb",
+                             "PFH with RGB colour ratios, 250 bins (semloc's own = pcl::PFHRGBEstimation's "
+                             "numbers; backend=pcl: pcl::PFHRGBEstimation)",
                              {"radius", 0.05, "support radius in metres"}, /*needs_color=*/true,
-                             [] { return pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250>(); })})
+                             [] { return pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250>(); },
+                             &semloc::nativePfhrgb)})
 
 // "shot": Signature of Histograms of OrienTations (OMP version, one thread),
 // 352 bins. PCL leaves NaN where the local reference frame cannot be built:

@@ -24,6 +24,7 @@ namespace semloc {
 /// into an out-of-range histogram index), optionally thinned to one real
 /// point per voxel of edge `voxel` (the point nearest the voxel centre; ties
 /// go to the lower cloud index). voxel <= 0 keeps every such point.
+/// build_tree = false leaves tree null (semloc's own features search a grid).
 struct Surface {
   Cloud::Ptr cloud;
   Normals::Ptr normals;              // normals[i] belongs to cloud[i]
@@ -31,7 +32,7 @@ struct Surface {
   pcl::search::KdTree<PointT>::Ptr tree;  // over cloud (sorted results); null when empty
   bool empty() const { return !cloud || cloud->empty(); }
 };
-Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel);
+Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel, bool build_tree = true);
 
 /// The keypoints as PCL points: their xyz, with the colour of the frame point
 /// they index (or of the nearest surface point when the index is -1).
@@ -55,6 +56,9 @@ bool allFinite(const float* v, std::size_t n);
 /// Shared parameter specs.
 ParamSpec surfaceVoxelSpec();     // "surface_voxel", 0.01
 ParamSpec minNeighboursSpec();    // "min_neighbours", 5
+ParamSpec backendSpec();          // "backend", "native" (| "pcl"): features semloc also implements
+/// p.str("backend") == "native"; false for "pcl"; semloc::Error naming `owner` otherwise.
+bool nativeBackend(const Params& p, const std::string& owner);
 /// Appends `extra` to `base`.
 ParamSpecs concatSpecs(ParamSpecs base, const ParamSpecs& extra);
 

@@ -14,6 +14,11 @@
 // working state in members) with its own options set, OMP ones with 1 thread.
 // dim() is the signature's descriptorSize(); its values are its `histogram`
 // or `descriptor` array.
+//
+// A feature that semloc also implements itself (fpfh, pfh, pfhrgb: see
+// semloc/pair_features.hpp) passes that function as `native`: the feature
+// then has a parameter backend = native (the default) | pcl, and the PCL
+// estimator stays available for comparison.
 #include <pcl/features/feature.h>
 
 #include <memory>
@@ -47,23 +52,31 @@ const float* pclDescriptorValues(const Signature& s) {
 }
 }  // namespace detail
 
+/// semloc's own implementation of a PCL feature: same descriptors (within
+/// 1e-5), same dropped keypoints. Arguments: input, radius, surface voxel,
+/// min_neighbours.
+using NativeFeatureFn = FeatureOutput (*)(const FeatureInput&, double, double, long long);
+
 template <class MakeEstimator>
 class PclFeature final : public Feature {
  public:
   using Estimator = std::invoke_result_t<const MakeEstimator&>;
   using Signature = decltype(detail::pclSignatureOf(std::declval<const Estimator&>()));
 
-  PclFeature(const Params& p, const std::string& name, bool needs_color, MakeEstimator make)
+  PclFeature(const Params& p, const std::string& name, bool needs_color, MakeEstimator make,
+             NativeFeatureFn native)
       : radius_(checkedPositive(p, "radius", "feature " + name)),
         voxel_(p.num("surface_voxel")),
         min_nn_(p.integer("min_neighbours")),
         needs_color_(needs_color),
-        make_(std::move(make)) {}
+        make_(std::move(make)),
+        native_(native && nativeBackend(p, "feature " + name) ? native : nullptr) {}
 
   int dim() const override { return Signature::descriptorSize(); }
   bool needsColor() const override { return needs_color_; }
 
   FeatureOutput compute(const FeatureInput& in) const override {
+    if (native_) return native_(in, radius_, voxel_, min_nn_);
     return computeLocalFeature<MakeEstimator, Signature>(
         make_, in, dim(), radius_, voxel_, min_nn_, [](const Signature& s) { return detail::pclDescriptorValues(s); });
   }
@@ -73,20 +86,23 @@ class PclFeature final : public Feature {
   long long min_nn_;
   bool needs_color_;
   MakeEstimator make_;
+  NativeFeatureFn native_;
 };
 
 /// The registration of a PclFeature: `name`, `summary`, the spec of its
 /// "radius" parameter (then surfaceVoxelSpec(), minNeighboursSpec()), and
-/// make_estimator, a callable returning the configured PCL estimator.
+/// make_estimator, a callable returning the configured PCL estimator; and
+/// optionally semloc's own implementation (then also backendSpec()).
 template <class MakeEstimator>
 PluginInfo<Feature> pclFeature(std::string name, std::string summary, ParamSpec radius, bool needs_color,
-                               MakeEstimator make_estimator) {
+                               MakeEstimator make_estimator, NativeFeatureFn native = nullptr) {
   using F = PclFeature<MakeEstimator>;
-  auto make = [name, needs_color, make_estimator](const Params& p) -> std::unique_ptr<Feature> {
-    return std::make_unique<F>(p, name, needs_color, make_estimator);
+  auto make = [name, needs_color, make_estimator, native](const Params& p) -> std::unique_ptr<Feature> {
+    return std::make_unique<F>(p, name, needs_color, make_estimator, native);
   };
-  return {std::move(name), std::move(summary), {std::move(radius), surfaceVoxelSpec(), minNeighboursSpec()},
-          std::move(make)};
+  ParamSpecs specs{std::move(radius), surfaceVoxelSpec(), minNeighboursSpec()};
+  if (native) specs.push_back(backendSpec());
+  return {std::move(name), std::move(summary), std::move(specs), std::move(make)};
 }
 
 }  // namespace semloc

@@ -1,0 +1,330 @@
+// semloc's own FPFH / PFH / PFHRGB (semloc/pair_features.hpp) against PCL,
+// step by step (replayed sums, radius search, pair bins) and as whole
+// descriptors on a real Kinect frame, in PCL-exact and bounded mode.
+#include <gtest/gtest.h>
+#include <pcl/features/pfh_tools.h>
+#include <pcl/search/kdtree.h>
+#include <tbb/global_control.h>
+
+#include <cmath>
+#include <array>
+#include <cstring>
+#include <map>
+#include <numeric>
+#include <random>
+
+#include "semloc/cloud.hpp"
+#include "semloc/feature_support.hpp"
+#include "semloc/normals.hpp"
+#include "semloc/pair_features.hpp"
+#include "semloc/parallel.hpp"
+#include "semloc/plugins.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace semloc;
+using semloc::test::kinectDir;
+
+const std::string kFrame = "frame_20121214T142255.814212.pcd";
+
+struct Data {
+  FrameCloud frame;
+  Normals::Ptr normals;
+  KeypointList us;  // us keypoints (radius 0.03)
+};
+
+const Data& data() {
+  static const Data d = [] {
+    Data x;
+    x.frame = loadFrame(kinectDir() + "/" + kFrame);
+    x.normals = computeNormals(x.frame, resolveParams(normalParamSpecs(), {}, "normals"));
+    const auto& info = DetectorRegistry::instance().get("us");
+    x.us = info.make(resolveParams(info.params, {}, "us"))->detect(x.frame);
+    return x;
+  }();
+  return d;
+}
+
+KeypointList everyNth(const KeypointList& k, std::size_t step) {
+  KeypointList o;
+  for (std::size_t i = 0; i < k.size(); i += step) {
+    o.xyz.insert(o.xyz.end(), {k.xyz[3 * i], k.xyz[3 * i + 1], k.xyz[3 * i + 2]});
+    o.index.push_back(k.index[i]);
+    o.response.push_back(k.response[i]);
+  }
+  return o;
+}
+
+PointSoA soaOf(const Surface& s) {
+  PointSoA o;
+  o.resize(s.cloud->size());
+  for (std::size_t i = 0; i < s.cloud->size(); ++i) {
+    const auto& p = (*s.cloud)[i];
+    const auto& n = (*s.normals)[i];
+    o.x[i] = p.x, o.y[i] = p.y, o.z[i] = p.z;
+    o.nx[i] = n.normal_x, o.ny[i] = n.normal_y, o.nz[i] = n.normal_z;
+    o.r[i] = p.r, o.g[i] = p.g, o.b[i] = p.b;
+  }
+  return o;
+}
+
+// ---------------------------------------------------------------- replaySum
+
+float naiveSum(float c, std::uint64_t k) {
+  float s = 0.f;
+  for (std::uint64_t i = 0; i < k; ++i) s += c;
+  return s;
+}
+
+TEST(PairFeatures, ReplaySumEqualsTheLoopBitForBit) {
+  std::mt19937 rng(7);
+  std::vector<float> incs;
+  // the increments PCL uses: 100 / (n - 1) (FPFH), 100 / (n (n - 1) / 2) (PFH, PFHRGB)
+  for (std::uint64_t n = 2; n < 1200; n += 7) {
+    incs.push_back(100.0f / static_cast<float>(n - 1));
+    incs.push_back(100.0f / static_cast<float>(n * (n - 1) / 2));
+  }
+  std::uniform_real_distribution<float> u(-20.f, 8.f);
+  for (int i = 0; i < 200; ++i) incs.push_back(std::exp2(u(rng)));
+  // exact halves of an ulp somewhere (ties to even on the way)
+  for (int e = -10; e < 10; ++e) incs.push_back(std::ldexp(3.0f, e - 24) + std::ldexp(1.0f, e));
+  std::uniform_int_distribution<std::uint64_t> kk(0, 60000);
+  for (float c : incs)
+    for (std::uint64_t k : {std::uint64_t(0), std::uint64_t(1), std::uint64_t(2), std::uint64_t(3), kk(rng), kk(rng)}) {
+      const float a = replaySum(c, k), b = naiveSum(c, k);
+      ASSERT_EQ(std::memcmp(&a, &b, 4), 0) << "incr " << c << " count " << k << ": " << a << " vs " << b;
+    }
+  // one table, every count on the way
+  for (float c : {100.0f / 639.0f, 100.0f / 204480.0f, 0.37f, 3.0f}) {
+    ReplayTable t;
+    t.build(c, 100000);
+    float s = 0.f;
+    for (std::uint64_t k = 0; k <= 100000; ++k) {
+      const float a = t.at(k);
+      ASSERT_EQ(std::memcmp(&a, &s, 4), 0) << "incr " << c << " count " << k;
+      s += c;
+    }
+  }
+  // long runs that cross many binades and stall
+  for (float c : {1e-3f, 0.0123f, 100.0f / 204480.0f, 3.0f})
+    for (std::uint64_t k : {std::uint64_t(409000), std::uint64_t(3000000)}) {
+      const float a = replaySum(c, k), b = naiveSum(c, k);
+      ASSERT_EQ(std::memcmp(&a, &b, 4), 0) << "incr " << c << " count " << k;
+    }
+}
+
+// ---------------------------------------------------------------- radius search
+
+TEST(PairFeatures, GridSearchEqualsFlannSortedSearch) {
+  const auto& d = data();
+  const Surface s = makeSurface(d.frame, *d.normals, 0.0);
+  const PointSoA soa = soaOf(s);
+  for (double radius : {0.05, 0.013}) {
+    RadiusGrid grid(soa.x.data(), soa.y.data(), soa.z.data(), soa.size(), radius);
+    pcl::Indices nn;
+    std::vector<float> d2;
+    std::vector<std::int32_t> gi;
+    std::vector<float> gd;
+    std::size_t queries = 0;
+    auto check = [&](const PointT& q) {
+      s.tree->radiusSearch(q, radius, nn, d2);
+      gi.clear();
+      gd.clear();
+      grid.search(q.x, q.y, q.z, gi, gd);
+      RadiusGrid::sortFlann(gi, gd);
+      ASSERT_EQ(gi.size(), nn.size()) << "query " << q;
+      for (std::size_t i = 0; i < nn.size(); ++i) {
+        ASSERT_EQ(gi[i], nn[i]) << "query " << q << " rank " << i;
+        ASSERT_EQ(std::memcmp(&gd[i], &d2[i], 4), 0) << "query " << q << " rank " << i;
+      }
+      ++queries;
+    };
+    for (std::size_t i = 0; i < s.cloud->size(); i += 101) check((*s.cloud)[i]);
+    // queries that are not surface points, some outside the cloud
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> u(-0.3f, 0.3f);
+    for (std::size_t i = 0; i < s.cloud->size(); i += 997) {
+      PointT q = (*s.cloud)[i];
+      q.x += u(rng), q.y += u(rng), q.z += u(rng);
+      check(q);
+    }
+    EXPECT_GT(queries, 2000u);
+  }
+}
+
+// ---------------------------------------------------------------- pair bins
+
+constexpr float kDPi = 1.0f / (2.0f * static_cast<float>(M_PI));
+int clampBin(int h, int nr) { return std::min(nr - 1, std::max(0, h)); }
+// PCL 1.13's binning (pfh.hpp, fpfh.hpp, pfhrgb.hpp), copied
+int pclAngle(float f, int nr) { return clampBin(static_cast<int>(std::floor(nr * ((f + M_PI) * kDPi))), nr); }
+int pclUnit(float f, int nr) { return clampBin(static_cast<int>(std::floor(nr * ((f + 1.0) * 0.5))), nr); }
+int pclUnitF(float f, int nr) {
+  const float v = nr * ((f + 1.0) * 0.5);
+  return clampBin(static_cast<int>(std::floor(v)), nr);
+}
+
+struct Mismatch {
+  std::size_t pairs = 0, bad = 0;
+};
+
+// Every pair (source, neighbour) of the sources, ours against PCL's function.
+Mismatch comparePairs(const PointSoA& soa, const std::vector<std::int32_t>& sources,
+                      const std::vector<std::vector<std::int32_t>>& targets, int nr, bool rgb) {
+  Mismatch m;
+  for (std::size_t s = 0; s < sources.size(); ++s) {
+    const auto si = sources[s];
+    const auto& t = targets[s];
+    std::vector<std::uint8_t> b1(t.size()), b2(t.size()), b3(t.size()), st(t.size());
+    if (rgb)
+      pairBinsRgb(soa, si, t.data(), t.size(), nr, b1.data(), b2.data(), b3.data(), st.data());
+    else
+      pairBinsPfh(soa, si, t.data(), t.size(), nr, b1.data(), b2.data(), b3.data(), st.data());
+    const Eigen::Vector4f p1(soa.x[si], soa.y[si], soa.z[si], 1.f), n1(soa.nx[si], soa.ny[si], soa.nz[si], 0.f);
+    const Eigen::Vector4i c1(soa.r[si], soa.g[si], soa.b[si], 0);
+    for (std::size_t k = 0; k < t.size(); ++k) {
+      const auto j = t[k];
+      const Eigen::Vector4f p2(soa.x[j], soa.y[j], soa.z[j], 1.f), n2(soa.nx[j], soa.ny[j], soa.nz[j], 0.f);
+      const Eigen::Vector4i c2(soa.r[j], soa.g[j], soa.b[j], 0);
+      float f[7];
+      const bool ok = rgb ? pcl::computeRGBPairFeatures(p1, n1, c1, p2, n2, c2, f[0], f[1], f[2], f[3], f[4], f[5], f[6])
+                          : pcl::computePairFeatures(p1, n1, p2, n2, f[0], f[1], f[2], f[3]);
+      ++m.pairs;
+      bool same = (st[k] == 0) == ok;
+      if (same && ok) {
+        same = b1[k] == pclAngle(f[0], nr) && b2[k] == (rgb ? pclUnitF(f[1], nr) : pclUnit(f[1], nr)) &&
+               b3[k] == (rgb ? pclUnitF(f[2], nr) : pclUnit(f[2], nr));
+      }
+      if (!same) ++m.bad;
+    }
+  }
+  return m;
+}
+
+TEST(PairFeatures, PairBinsEqualPclOnRealNeighbourhoods) {
+  const auto& d = data();
+  const Surface s = makeSurface(d.frame, *d.normals, 0.0);
+  const PointSoA soa = soaOf(s);
+  RadiusGrid grid(soa.x.data(), soa.y.data(), soa.z.data(), soa.size(), 0.05);
+  std::vector<std::int32_t> sources;
+  std::vector<std::vector<std::int32_t>> targets;
+  for (std::size_t i = 0; i < soa.size(); i += 1499) {
+    std::vector<std::int32_t> idx;
+    std::vector<float> d2;
+    grid.search(soa.x[i], soa.y[i], soa.z[i], idx, d2);
+    sources.push_back(static_cast<std::int32_t>(i));
+    targets.push_back(idx);
+  }
+  const auto before = exactPairCount();
+  for (int nr : {11, 5}) {
+    const auto a = comparePairs(soa, sources, targets, nr, false);
+    EXPECT_GT(a.pairs, 50000u);
+    EXPECT_EQ(a.bad, 0u) << "pfh-style pairs differing from PCL, nr " << nr << ", of " << a.pairs;
+  }
+  const auto c = comparePairs(soa, sources, targets, 5, true);
+  EXPECT_EQ(c.bad, 0u) << "rgb pairs differing from PCL, of " << c.pairs;
+  std::cout << "[ pairs    ] " << c.pairs << " per kind; exact-path pairs " << exactPairCount() - before << "\n";
+}
+
+TEST(PairFeatures, PairBinsEqualPclOnDegenerateAndEdgePairs) {
+  // coincident points, normals parallel to the offset, mirrored normals (ties
+  // of PCL's acos test), grid points on a plane (values on bin edges)
+  PointSoA soa;
+  std::vector<std::array<float, 6>> pts;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<float> u(-1.f, 1.f);
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j) pts.push_back({0.01f * i, 0.01f * j, 1.f, 0.f, 0.f, -1.f});
+  pts.push_back({0.f, 0.f, 1.f, 0.f, 0.f, -1.f});      // coincident with the first
+  pts.push_back({0.f, 0.f, 1.02f, 0.f, 0.f, -1.f});    // along the normal
+  pts.push_back({0.02f, 0.f, 1.f, 0.6f, 0.f, -0.8f});  // mirrored tilts
+  pts.push_back({0.04f, 0.f, 1.f, -0.6f, 0.f, -0.8f});
+  for (int i = 0; i < 200; ++i) {
+    float n[3] = {u(rng), u(rng), u(rng)};
+    const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    pts.push_back({0.05f * u(rng), 0.05f * u(rng), 1.f + 0.05f * u(rng), n[0] / l, n[1] / l, n[2] / l});
+  }
+  soa.resize(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    soa.x[i] = pts[i][0], soa.y[i] = pts[i][1], soa.z[i] = pts[i][2];
+    soa.nx[i] = pts[i][3], soa.ny[i] = pts[i][4], soa.nz[i] = pts[i][5];
+    soa.r[i] = static_cast<std::uint8_t>(i * 37), soa.g[i] = static_cast<std::uint8_t>(255 - i),
+    soa.b[i] = static_cast<std::uint8_t>(i % 3 ? 0 : 128);
+  }
+  std::vector<std::int32_t> sources, all(pts.size());
+  std::iota(all.begin(), all.end(), 0);
+  std::vector<std::vector<std::int32_t>> targets;
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    sources.push_back(static_cast<std::int32_t>(i));
+    targets.push_back(all);
+  }
+  for (int nr : {11, 5}) EXPECT_EQ(comparePairs(soa, sources, targets, nr, false).bad, 0u) << nr;
+  EXPECT_EQ(comparePairs(soa, sources, targets, 5, true).bad, 0u);
+}
+
+// ---------------------------------------------------------------- descriptors
+
+FeatureOutput run(const std::string& feature, const std::string& backend, const KeypointList& kps,
+                  const std::string& voxel) {
+  const auto& d = data();
+  const auto& info = FeatureRegistry::instance().get(feature);
+  auto f = info.make(resolveParams(info.params, {"backend=" + backend, "surface_voxel=" + voxel}, feature));
+  return f->compute(FeatureInput{d.frame, *d.normals, kps});
+}
+
+void expectSameDescriptors(const std::string& feature, const KeypointList& kps, const std::string& voxel) {
+  const auto ours = run(feature, "native", kps, voxel);
+  const auto pcl = run(feature, "pcl", kps, voxel);
+  ASSERT_EQ(ours.keypoint, pcl.keypoint) << feature << ": the same keypoints are described";
+  ASSERT_EQ(ours.dropped, pcl.dropped);
+  ASSERT_EQ(ours.values.size(), pcl.values.size());
+  ASSERT_GT(ours.keypoint.size(), kps.size() / 2);
+  double worst = 0;
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < ours.values.size(); ++i) {
+    const double e = std::fabs(double(ours.values[i]) - double(pcl.values[i]));
+    worst = std::max(worst, e);
+    differing += ours.values[i] != pcl.values[i];
+  }
+  EXPECT_LE(worst, 1e-5) << feature << " surface_voxel=" << voxel;
+  std::cout << "[ " << feature << " ] voxel " << voxel << ": " << ours.keypoint.size() << " descriptors, max |diff| "
+            << worst << ", values not bit-identical " << differing << " of " << ours.values.size() << "\n";
+}
+
+TEST(PairFeatures, FpfhEqualsPcl) {
+  // PCL-exact on this close-range frame is slow in PCL itself: a sparse subset
+  expectSameDescriptors("fpfh", everyNth(data().us, 61), "0");
+  expectSameDescriptors("fpfh", data().us, "0.01");
+}
+
+TEST(PairFeatures, PfhEqualsPcl) {
+  expectSameDescriptors("pfh", everyNth(data().us, 97), "0");
+  expectSameDescriptors("pfh", everyNth(data().us, 5), "0.01");
+}
+
+TEST(PairFeatures, PfhrgbEqualsPcl) {
+  expectSameDescriptors("pfhrgb", everyNth(data().us, 197), "0");
+  expectSameDescriptors("pfhrgb", everyNth(data().us, 7), "0.01");
+}
+
+TEST(PairFeatures, SameOutputWhateverTheThreadCount) {
+  const auto kps = everyNth(data().us, 3);
+  for (const char* f : {"fpfh", "pfh", "pfhrgb"}) {
+    const auto two = run(f, "native", kps, "0.01");
+    FeatureOutput one;
+    {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+      one = run(f, "native", kps, "0.01");
+    }
+    EXPECT_EQ(one.keypoint, two.keypoint) << f;
+    EXPECT_EQ(one.values, two.values) << f;
+  }
+}
+
+TEST(PairFeatures, UnknownBackendIsRefused) {
+  const auto& info = FeatureRegistry::instance().get("fpfh");
+  EXPECT_THROW(info.make(resolveParams(info.params, {"backend=gpu"}, "fpfh")), Error);
+}
+
+}  // namespace
