@@ -634,6 +634,7 @@ FeatureOutput nativeFpfh(const FeatureInput& in, double radius, double voxel, lo
 
 FeatureOutput nativePfh(const FeatureInput& in, double radius, double voxel, long long min_nn) {
   constexpr int kNr = 5, kDim = 125;
+  const int zero = binAngle(0.f, kNr) + kNr * binUnitD(0.f, kNr) + kNr * kNr * binUnitD(0.f, kNr);
   FeatureOutput out;
   if (in.keypoints.size() == 0) return out;
   const Frame f = prepareFrame(in, radius, voxel);
@@ -649,14 +650,16 @@ FeatureOutput nativePfh(const FeatureInput& in, double radius, double voxel, lon
       const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
       RadiusGrid::sortFlann(s.idx, s.d2);
       s.nb.gather(f.soa, s.idx.data(), n);
-      // computePointPFHSignature: pairs (i, j < i), i the first point
+      // computePointPFHSignature: pairs (i, j < i), i the first point. PFH's
+      // computePairFeatures ignores pcl::computePairFeatures' failure: such a
+      // pair counts with f = 0
       std::uint32_t cnt[2][kDim] = {};
       for (std::size_t p = 1; p < n; ++p)
         for (std::size_t a0 = 0; a0 < p; a0 += kBlock) {
           const std::size_t e = std::min(p, a0 + kBlock);
           pairKernel<true, false>(s.nb, p, a0, e, kNr, s.b1, s.b2, s.b3, s.st);
           for (std::size_t k = 0; k < e - a0; ++k)
-            if (s.st[k] == 0) ++cnt[k & 1][s.b1[k] + kNr * s.b2[k] + kNr * kNr * s.b3[k]];
+            ++cnt[k & 1][s.st[k] == 0 ? s.b1[k] + kNr * s.b2[k] + kNr * kNr * s.b3[k] : zero];
         }
       const float incr = 100.0f / static_cast<float>(n * (n - 1) / 2);
       float* o = &values[i * kDim];
@@ -672,6 +675,44 @@ FeatureOutput nativePfh(const FeatureInput& in, double radius, double voxel, lon
 
 // ------------------------------------------------------------------ PFHRGB
 
+namespace {
+
+/// PFHRGB's colour bins for the pairs of one neighbourhood.
+struct ColourCodes {
+  const std::uint8_t* lut;
+  int code(const Neighbourhood& nb, std::size_t i, std::size_t j) const {
+    constexpr int kNr = 5;
+    return 125 + lut[std::size_t(nb.r[i]) * 256 + nb.r[j]] + kNr * lut[std::size_t(nb.g[i]) * 256 + nb.g[j]] +
+           kNr * kNr * lut[std::size_t(nb.b[i]) * 256 + nb.b[j]];
+  }
+};
+
+/// The colour bin of the last pair PCL's PFHRGB loop computes successfully
+/// for keypoint k (its loop: i, then j, over the neighbours in FLANN's order),
+/// else of the keypoints before it; -1 when there is none.
+int lastValidColour(const FeatureInput& in, const Frame& f, const ColourCodes& cc, std::size_t k) {
+  Scratch s;
+  for (std::size_t kk = k; kk-- > 0;) {
+    s.idx.clear();
+    s.d2.clear();
+    const float* q = &in.keypoints.xyz[3 * kk];
+    const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
+    RadiusGrid::sortFlann(s.idx, s.d2);
+    s.nb.gather(f.soa, s.idx.data(), n);
+    for (std::size_t p = n; p-- > 0;)
+      for (std::size_t e = n; e > 0;) {
+        const std::size_t a0 = e > kBlock ? e - kBlock : 0;
+        pairKernel<false, true>(s.nb, p, a0, e, 5, s.b1, s.b2, s.b3, s.st);
+        for (std::size_t j = e; j-- > a0;)
+          if (j != p && s.st[j - a0] == 0) return cc.code(s.nb, p, j);
+        e = a0;
+      }
+  }
+  return -1;
+}
+
+}  // namespace
+
 FeatureOutput nativePfhrgb(const FeatureInput& in, double radius, double voxel, long long min_nn) {
   constexpr int kNr = 5, kGeo = 125, kDim = 250;
   FeatureOutput out;
@@ -679,6 +720,12 @@ FeatureOutput nativePfhrgb(const FeatureInput& in, double radius, double voxel, 
   const Frame f = prepareFrame(in, radius, voxel);
   const auto kept = keptList(keptKeypoints(in, f, min_nn), out);
   static const std::vector<std::uint8_t> lut = colourBins(kNr);
+  const ColourCodes cc{lut.data()};
+  // PFHRGB's computeRGBPairFeatures ignores pcl::computeRGBPairFeatures'
+  // failure: such a pair counts with zero geometry and the colour ratios its
+  // working tuple still holds, those of the last pair that succeeded.
+  const int zero_geo = binAngle(0.f, kNr) + kNr * binUnitF(0.f, kNr) + kNr * kNr * binUnitF(0.f, kNr);
+  const int zero_colour = kGeo + binUnitF(0.f, kNr) * (1 + kNr + kNr * kNr);  // PCL's tuple starts at 0
   std::vector<float> values(kept.size() * kDim);
   parallelBlocks(kept.size(), 16, [&](std::size_t a, std::size_t b) {
     Scratch s;
@@ -688,13 +735,15 @@ FeatureOutput nativePfhrgb(const FeatureInput& in, double radius, double voxel, 
       s.d2.clear();
       const float* q = &in.keypoints.xyz[3 * kept[i]];
       const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
+      RadiusGrid::sortFlann(s.idx, s.d2);
       s.nb.gather(f.soa, s.idx.data(), n);
-      // computePointPFHRGBSignature: every ordered pair (i, j), i != j; the
-      // order of the neighbours does not matter
+      // computePointPFHRGBSignature: every ordered pair (i, j), i != j
       std::uint32_t cnt[2][kDim] = {};
       const std::uint8_t* R = s.nb.r.data();
       const std::uint8_t* G = s.nb.g.data();
       const std::uint8_t* B = s.nb.b.data();
+      int last = -1;               // colour bin of the last pair that succeeded
+      std::uint32_t pending = 0;   // failed pairs before any success in this keypoint
       for (std::size_t p = 0; p < n; ++p) {
         const std::uint8_t* lr = &lut[std::size_t(R[p]) * 256];
         const std::uint8_t* lg = &lut[std::size_t(G[p]) * 256];
@@ -704,12 +753,26 @@ FeatureOutput nativePfhrgb(const FeatureInput& in, double radius, double voxel, 
           pairKernel<false, true>(s.nb, p, a0, e, kNr, s.b1, s.b2, s.b3, s.st);
           for (std::size_t k = 0; k < e - a0; ++k) {
             const std::size_t j = a0 + k;
-            if (s.st[k] != 0 || j == p) continue;
+            if (j == p) continue;
             auto* c = cnt[k & 1];
-            ++c[s.b1[k] + kNr * s.b2[k] + kNr * kNr * s.b3[k]];
-            ++c[kGeo + lr[R[j]] + kNr * lg[G[j]] + kNr * kNr * lb[B[j]]];
+            if (s.st[k] == 0) {
+              last = kGeo + lr[R[j]] + kNr * lg[G[j]] + kNr * kNr * lb[B[j]];
+              ++c[s.b1[k] + kNr * s.b2[k] + kNr * kNr * s.b3[k]];
+              ++c[last];
+            } else {
+              ++c[zero_geo];
+              if (last >= 0)
+                ++c[last];
+              else
+                ++pending;
+            }
           }
         }
+      }
+      if (pending) {
+        // as one PCL estimator over every keypoint in order would have it
+        const int prev = lastValidColour(in, f, cc, kept[i]);
+        cnt[0][prev >= 0 ? prev : zero_colour] += pending;
       }
       const float incr = 100.0f / static_cast<float>(n * (n - 1) / 2);
       float* o = &values[i * kDim];

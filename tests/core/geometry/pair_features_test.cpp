@@ -2,7 +2,10 @@
 // step by step (replayed sums, radius search, pair bins) and as whole
 // descriptors on a real Kinect frame, in PCL-exact and bounded mode.
 #include <gtest/gtest.h>
+#include <pcl/features/fpfh.h>
+#include <pcl/features/pfh.h>
 #include <pcl/features/pfh_tools.h>
+#include <pcl/features/pfhrgb.h>
 #include <pcl/search/kdtree.h>
 #include <tbb/global_control.h>
 
@@ -26,7 +29,7 @@ namespace {
 using namespace semloc;
 using semloc::test::kinectDir;
 
-const std::string kFrame = "frame_20121214T142255.814212.pcd";
+const std::string kFrame = "office1.pcd";  // 640x480, 254k valid points, 37k us keypoints
 
 struct Data {
   FrameCloud frame;
@@ -209,7 +212,7 @@ TEST(PairFeatures, PairBinsEqualPclOnRealNeighbourhoods) {
   RadiusGrid grid(soa.x.data(), soa.y.data(), soa.z.data(), soa.size(), 0.05);
   std::vector<std::int32_t> sources;
   std::vector<std::vector<std::int32_t>> targets;
-  for (std::size_t i = 0; i < soa.size(); i += 1499) {
+  for (std::size_t i = 0; i < soa.size(); i += 151) {
     std::vector<std::int32_t> idx;
     std::vector<float> d2;
     grid.search(soa.x[i], soa.y[i], soa.z[i], idx, d2);
@@ -293,23 +296,23 @@ void expectSameDescriptors(const std::string& feature, const KeypointList& kps, 
 }
 
 TEST(PairFeatures, FpfhEqualsPcl) {
-  // PCL-exact on this close-range frame is slow in PCL itself: a sparse subset
-  expectSameDescriptors("fpfh", everyNth(data().us, 61), "0");
-  expectSameDescriptors("fpfh", data().us, "0.01");
+  // subsets: the PCL side is what takes the time
+  expectSameDescriptors("fpfh", everyNth(data().us, 151), "0");
+  expectSameDescriptors("fpfh", everyNth(data().us, 3), "0.01");
 }
 
 TEST(PairFeatures, PfhEqualsPcl) {
-  expectSameDescriptors("pfh", everyNth(data().us, 97), "0");
-  expectSameDescriptors("pfh", everyNth(data().us, 5), "0.01");
+  expectSameDescriptors("pfh", everyNth(data().us, 499), "0");
+  expectSameDescriptors("pfh", everyNth(data().us, 29), "0.01");
 }
 
 TEST(PairFeatures, PfhrgbEqualsPcl) {
-  expectSameDescriptors("pfhrgb", everyNth(data().us, 197), "0");
-  expectSameDescriptors("pfhrgb", everyNth(data().us, 7), "0.01");
+  expectSameDescriptors("pfhrgb", everyNth(data().us, 499), "0");
+  expectSameDescriptors("pfhrgb", everyNth(data().us, 37), "0.01");
 }
 
 TEST(PairFeatures, SameOutputWhateverTheThreadCount) {
-  const auto kps = everyNth(data().us, 3);
+  const auto kps = everyNth(data().us, 17);
   for (const char* f : {"fpfh", "pfh", "pfhrgb"}) {
     const auto two = run(f, "native", kps, "0.01");
     FeatureOutput one;
@@ -325,6 +328,73 @@ TEST(PairFeatures, SameOutputWhateverTheThreadCount) {
 TEST(PairFeatures, UnknownBackendIsRefused) {
   const auto& info = FeatureRegistry::instance().get("fpfh");
   EXPECT_THROW(info.make(resolveParams(info.params, {"backend=gpu"}, "fpfh")), Error);
+}
+
+}  // namespace
+
+namespace {
+
+// A frame with duplicated points (pairs PCL cannot compute: PFH and FPFH
+// count them with f = 0, PFHRGB with the colour of the last pair that
+// worked), against one plain PCL estimator over every keypoint in order, as
+// a user's program would run it.
+template <class Estimator, class Signature>
+void expectPlainPcl(const std::string& feature, const FrameCloud& frame, const Normals& normals,
+                    const KeypointList& kps) {
+  const auto& info = FeatureRegistry::instance().get(feature);
+  const auto ours =
+      info.make(resolveParams(info.params, {"surface_voxel=0"}, feature))->compute(FeatureInput{frame, normals, kps});
+  const Surface s = makeSurface(frame, normals, 0.0);
+  auto kp = std::make_shared<Cloud>();
+  for (std::size_t i = 0; i < kps.size(); ++i) kp->push_back((*frame.cloud)[static_cast<std::size_t>(kps.index[i])]);
+  Estimator est;
+  est.setInputCloud(kp);
+  est.setSearchSurface(s.cloud);
+  est.setInputNormals(s.normals);
+  est.setSearchMethod(s.tree);
+  est.setRadiusSearch(0.05);
+  pcl::PointCloud<Signature> ref;
+  est.compute(ref);
+  ASSERT_GT(ours.keypoint.size(), 10u);
+  const int dim = Signature::descriptorSize();
+  for (std::size_t r = 0; r < ours.keypoint.size(); ++r)
+    for (int d = 0; d < dim; ++d)
+      ASSERT_EQ(ours.values[r * dim + d], ref[static_cast<std::size_t>(ours.keypoint[r])].histogram[d])
+          << feature << " keypoint " << ours.keypoint[r] << " bin " << d;
+}
+
+TEST(PairFeatures, PairsPclCannotComputeCountAsPclCountsThem) {
+  auto cloud = std::make_shared<Cloud>(48, 36);
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int> col(0, 255);
+  for (int v = 0; v < 36; ++v)
+    for (int u = 0; u < 48; ++u) {
+      auto& p = (*cloud)(u, v);
+      const float x = 0.006f * (u - 24), y = 0.006f * (v - 18);
+      p.x = x, p.y = y, p.z = 1.0f + 0.3f * x + 0.02f * std::sin(40.f * x) * std::cos(30.f * y);
+      p.r = static_cast<std::uint8_t>(col(rng)), p.g = static_cast<std::uint8_t>(col(rng)),
+      p.b = static_cast<std::uint8_t>(col(rng)), p.a = 255;
+      if (u % 5 == 1) p = (*cloud)(u - 1, v);  // a duplicate of its left neighbour
+    }
+  FrameCloud frame;
+  frame.path = "synthetic";
+  frame.cloud = cloud;
+  frame.has_color = true;
+  const auto normals = computeNormals(frame, resolveParams(normalParamSpecs(), {"normal_smoothing=4"}, "normals"));
+  KeypointList kps;
+  for (std::size_t i = 0; i < cloud->size(); i += 13)
+    if (std::isfinite((*normals)[i].normal_x)) {
+      const auto& p = (*cloud)[i];
+      kps.xyz.insert(kps.xyz.end(), {p.x, p.y, p.z});
+      kps.index.push_back(static_cast<std::int64_t>(i));
+      kps.response.push_back(0.f);
+    }
+  expectPlainPcl<pcl::FPFHEstimation<PointT, pcl::Normal, pcl::FPFHSignature33>, pcl::FPFHSignature33>(
+      "fpfh", frame, *normals, kps);
+  expectPlainPcl<pcl::PFHEstimation<PointT, pcl::Normal, pcl::PFHSignature125>, pcl::PFHSignature125>(
+      "pfh", frame, *normals, kps);
+  expectPlainPcl<pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250>, pcl::PFHRGBSignature250>(
+      "pfhrgb", frame, *normals, kps);
 }
 
 }  // namespace

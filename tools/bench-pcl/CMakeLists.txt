@@ -1,0 +1,14 @@
+# The benchmark's baseline (tools/benchmark): what a user would write with PCL
+# alone, and the comparison of its descriptors with semloc's.
+#   pcl-baseline   load, normals, uniform sampling, FPFH/PFH/PFHRGB; plain PCL,
+#                  single-threaded, no semloc code
+#   bench-compare  semloc's keypoints + descriptors against pcl-baseline's output
+add_executable(pcl-baseline pcl_baseline.cpp)
+target_link_libraries(pcl-baseline PRIVATE semloc_pcl)
+target_compile_options(pcl-baseline PRIVATE -Wall -Wextra)
+
+add_executable(bench-compare compare.cpp)
+target_link_libraries(bench-compare PRIVATE semloc_cli)
+target_compile_options(bench-compare PRIVATE -Wall -Wextra)
+
+add_dependencies(semloc_tools pcl-baseline bench-compare)
