@@ -1,14 +1,17 @@
 #include "semloc/h5io.hpp"
 
 #include <hdf5.h>
+#include <zlib.h>
 
 #include <cstdio>
 #include <filesystem>
 #include <algorithm>
+#include <bit>
 #include <cstring>
 #include <numeric>
 
 #include "semloc/error.hpp"
+#include "semloc/parallel.hpp"
 
 namespace semloc {
 
@@ -279,6 +282,57 @@ const H5::PredType& fileOf(H5Elem e) {
 constexpr std::size_t kChunkBytes = 512 * 1024;  // uncompressed bytes per chunk (target)
 constexpr int kDeflateLevel = 4;
 
+// HDF5's filters, as its library applies them on write (H5Zshuffle.c,
+// H5Zdeflate.c, H5Zfletcher32.c + H5checksum.c), for H5Dwrite_chunk.
+void shuffleBytes(const unsigned char* src, std::size_t n, std::size_t elem, unsigned char* dst) {
+  const std::size_t count = n / elem;
+  if (elem <= 1 || count <= 1) {
+    std::memcpy(dst, src, n);
+    return;
+  }
+  for (std::size_t b = 0; b < elem; ++b)
+    for (std::size_t i = 0; i < count; ++i) dst[b * count + i] = src[i * elem + b];
+  std::memcpy(dst + count * elem, src + count * elem, n - count * elem);  // leftover bytes
+}
+
+std::uint32_t fletcher32(const unsigned char* data, std::size_t n) {
+  std::size_t len = n / 2;
+  std::uint32_t sum1 = 0, sum2 = 0;
+  while (len) {
+    std::size_t t = len > 360 ? 360 : len;
+    len -= t;
+    do {
+      sum1 += static_cast<std::uint32_t>((std::uint16_t(data[0]) << 8) | std::uint16_t(data[1]));
+      data += 2;
+      sum2 += sum1;
+    } while (--t);
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  if (n % 2) {
+    sum1 += static_cast<std::uint32_t>(std::uint16_t(*data) << 8);
+    sum2 += sum1;
+    sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+    sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  }
+  sum1 = (sum1 & 0xffff) + (sum1 >> 16);
+  sum2 = (sum2 & 0xffff) + (sum2 >> 16);
+  return (sum2 << 16) | sum1;
+}
+
+/// shuffle, deflate, Fletcher32: one chunk's bytes as stored. Empty on failure.
+std::vector<unsigned char> filterChunk(const unsigned char* raw, std::size_t n, std::size_t elem) {
+  std::vector<unsigned char> shuffled(n);
+  shuffleBytes(raw, n, elem, shuffled.data());
+  uLongf zn = compressBound(static_cast<uLong>(n));
+  std::vector<unsigned char> out(zn + 4);
+  if (compress2(out.data(), &zn, shuffled.data(), static_cast<uLong>(n), kDeflateLevel) != Z_OK) return {};
+  const std::uint32_t sum = fletcher32(out.data(), zn);
+  for (int i = 0; i < 4; ++i) out[zn + static_cast<std::size_t>(i)] = static_cast<unsigned char>(sum >> (8 * i));
+  out.resize(zn + 4);
+  return out;
+}
+
 }  // namespace
 
 void H5Group::readRows(const std::string& name, hsize_t b, hsize_t e, std::vector<float>& v) const {
@@ -321,7 +375,8 @@ H5RowWriter::H5RowWriter(H5Group& g, const std::string& name, H5Elem elem, std::
   } catch (const H5::Exception& e) {
     fail("cannot create dataset (" + e.getDetailMsg() + ")");
   }
-  buf_.resize(chunk_ * row_elems_ * elem_size_);
+  batch_rows_ = chunk_ * kRowWriterBatch;
+  buf_.resize(batch_rows_ * row_elems_ * elem_size_);
 }
 
 H5RowWriter::~H5RowWriter() = default;
@@ -333,29 +388,57 @@ void H5RowWriter::append(const void* data, std::size_t rows) {
   const auto* src = static_cast<const unsigned char*>(data);
   const std::size_t row_bytes = row_elems_ * elem_size_;
   while (rows > 0) {
-    const hsize_t take = std::min<hsize_t>(rows, chunk_ - buffered_);
+    const hsize_t take = std::min<hsize_t>(rows, batch_rows_ - buffered_);
     std::memcpy(buf_.data() + buffered_ * row_bytes, src, take * row_bytes);
     buffered_ += take;
     src += take * row_bytes;
     rows -= take;
-    if (buffered_ == chunk_) flushChunk(chunk_);
+    if (buffered_ == batch_rows_) flushBatch();
   }
 }
 
-void H5RowWriter::flushChunk(hsize_t nrows) {
+void H5RowWriter::writeFiltered(hsize_t nrows) {
+  std::vector<hsize_t> size{written_ + nrows}, start{written_}, count{nrows};
+  for (auto d : row_shape_) {
+    size.push_back(d);
+    start.push_back(0);
+    count.push_back(d);
+  }
+  ds_.extend(size.data());
+  H5::DataSpace fsp = ds_.getSpace();
+  fsp.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
+  H5::DataSpace msp(static_cast<int>(count.size()), count.data());
+  ds_.write(buf_.data(), mem_, msp, fsp);
+}
+
+void H5RowWriter::flushBatch() {
+  const hsize_t nrows = buffered_;
   if (nrows == 0) return;
+  const std::size_t chunk_bytes = chunk_ * row_elems_ * elem_size_;
+  const std::size_t nchunks = (nrows + chunk_ - 1) / chunk_;
   try {
-    std::vector<hsize_t> size{written_ + nrows}, start{written_}, count{nrows};
-    for (auto d : row_shape_) {
-      size.push_back(d);
-      start.push_back(0);
-      count.push_back(d);
+    if constexpr (std::endian::native != std::endian::little) {
+      writeFiltered(nrows);  // the file types are little-endian: let HDF5 convert
+    } else {
+      // an edge chunk is stored whole, the rows past the end as the fill value (0)
+      std::memset(buf_.data() + nrows * row_elems_ * elem_size_, 0, nchunks * chunk_bytes - nrows * row_elems_ * elem_size_);
+      filtered_.resize(nchunks);
+      parallelFor(nchunks, [&](std::size_t c) {
+        filtered_[c] = filterChunk(buf_.data() + c * chunk_bytes, chunk_bytes, elem_size_);
+      });
+      std::vector<hsize_t> size{written_ + nrows}, offset{0};
+      for (auto d : row_shape_) {
+        size.push_back(d);
+        offset.push_back(0);
+      }
+      ds_.extend(size.data());
+      for (std::size_t c = 0; c < nchunks; ++c) {
+        if (filtered_[c].empty()) fail("cannot compress a chunk (zlib)");
+        offset[0] = written_ + c * chunk_;
+        if (H5Dwrite_chunk(ds_.getId(), H5P_DEFAULT, 0, offset.data(), filtered_[c].size(), filtered_[c].data()) < 0)
+          fail("cannot write dataset (disk full?)");
+      }
     }
-    ds_.extend(size.data());
-    H5::DataSpace fsp = ds_.getSpace();
-    fsp.selectHyperslab(H5S_SELECT_SET, count.data(), start.data());
-    H5::DataSpace msp(static_cast<int>(count.size()), count.data());
-    ds_.write(buf_.data(), mem_, msp, fsp);
   } catch (const H5::Exception& e) {
     fail("cannot write dataset (disk full? " + e.getDetailMsg() + ")");
   }
@@ -365,7 +448,7 @@ void H5RowWriter::flushChunk(hsize_t nrows) {
 
 void H5RowWriter::finish() {
   if (finished_) return;
-  flushChunk(buffered_);
+  flushBatch();
   finished_ = true;
   try {
     ds_.close();

@@ -88,9 +88,18 @@ enum class H5Elem { F32, F64, I32, I64, U32, U64 };
 /// at most `rows_hint` (the final row count when known, 0 when not).
 hsize_t chunkRows(std::size_t row_bytes, hsize_t rows_hint = 0);
 
-/// A dataset of shape [rows, row_shape...] grown by appending rows.
-/// Buffers at most one chunk; finish() writes the rest and must be called
-/// before the file is committed (the destructor only releases).
+/// Chunks an H5RowWriter buffers and filters at once.
+inline constexpr std::size_t kRowWriterBatch = 8;
+
+/// A dataset of shape [rows, row_shape...] grown by appending rows, chunked
+/// along the rows with shuffle + deflate + Fletcher32 (HDF5's own filters).
+/// Buffers at most kRowWriterBatch chunks; a full batch is filtered in
+/// parallel, each chunk exactly as HDF5's filter pipeline would (same
+/// filters, same zlib level), and written in order with H5Dwrite_chunk, so
+/// one frame's output does not wait on one core compressing it. The bytes
+/// depend only on the rows, never on batching or threads. finish() writes the
+/// rest and must be called before the file is committed (the destructor only
+/// releases).
 class H5RowWriter {
  public:
   H5RowWriter(H5Group& g, const std::string& name, H5Elem elem, std::vector<hsize_t> row_shape,
@@ -109,15 +118,17 @@ class H5RowWriter {
 
  private:
   [[noreturn]] void fail(const std::string& what) const;
-  void flushChunk(hsize_t nrows);
+  void flushBatch();
+  void writeFiltered(hsize_t nrows);  // through HDF5's pipeline (big-endian hosts)
   const H5Group* g_;
   std::string name_;
   H5::DataSet ds_;
   H5::PredType mem_;
   std::vector<hsize_t> row_shape_;
   std::size_t row_elems_ = 1, elem_size_ = 0;
-  hsize_t chunk_ = 1, written_ = 0, buffered_ = 0;
+  hsize_t chunk_ = 1, written_ = 0, buffered_ = 0, batch_rows_ = 1;
   std::vector<unsigned char> buf_;
+  std::vector<std::vector<unsigned char>> filtered_;
   bool finished_ = false;
 };
 
