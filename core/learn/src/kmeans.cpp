@@ -39,6 +39,10 @@ inline float sqdist(const float* a, const float* b, std::size_t dim) {
 
 constexpr std::size_t kBlock = 2048;  // fixed reduction blocks: results independent of threads
 constexpr std::size_t kRows = 512;    // rows per matrix product (all the centroids at once)
+// up to this dimension the seeding computes every candidate's sqdist directly
+// (the products of a few candidates cost about as much, plus their rechecks)
+constexpr std::size_t kDirectSeedDim = 64;
+constexpr std::size_t kKeepCentred = std::size_t(1) << 25;  // floats: k-means keeps a centred copy of the sample up to this
 
 // Uniform double in [0,1) from a 64-bit engine, identical on every platform
 // (std::uniform_real_distribution is not specified bit-exactly).
@@ -114,15 +118,32 @@ Reference makeReference(const float* rows, std::size_t k, std::size_t dim, const
 struct Scratch {
   std::vector<float> xc, p;
   std::vector<double> nx;
+  const double* nxp = nullptr;  // the rows' squared norms: nx.data(), or the precomputed ones
 };
 
-// s.xc = centred rows, s.nx = their squared norms, s.p = rows x ref.k dot products
-void products(const float* x, std::size_t rows, const Reference& ref, const float* m, std::size_t dim, Scratch& s) {
-  s.xc.resize(rows * dim);
-  s.nx.resize(rows);
+// Rows already centred on m, with their squared norms (centre()), when the
+// caller keeps them: products() then reads them instead of centring again.
+struct Centred {
+  const float* xc = nullptr;
+  const double* nx = nullptr;
+};
+
+// s.nxp = the rows' centred squared norms, s.p = rows x ref.k dot products of
+// the centred rows (centred here into s.xc unless pre gives them)
+void products(const float* x, std::size_t rows, const Reference& ref, const float* m, std::size_t dim, Scratch& s,
+              Centred pre = {}) {
   s.p.resize(rows * ref.k);
-  for (std::size_t i = 0; i < rows; ++i) s.nx[i] = centre(x + i * dim, m, dim, s.xc.data() + i * dim);
-  Eigen::Map<const RowMat> X(s.xc.data(), Eigen::Index(rows), Eigen::Index(dim));
+  const float* xc = pre.xc;
+  if (xc) {
+    s.nxp = pre.nx;
+  } else {
+    s.xc.resize(rows * dim);
+    s.nx.resize(rows);
+    for (std::size_t i = 0; i < rows; ++i) s.nx[i] = centre(x + i * dim, m, dim, s.xc.data() + i * dim);
+    xc = s.xc.data();
+    s.nxp = s.nx.data();
+  }
+  Eigen::Map<const RowMat> X(xc, Eigen::Index(rows), Eigen::Index(dim));
   Eigen::Map<const RowMat> C(ref.centred.data(), Eigen::Index(ref.k), Eigen::Index(dim));
   Eigen::Map<RowMat> P(s.p.data(), Eigen::Index(rows), Eigen::Index(ref.k));
   P.noalias() = X * C.transpose();
@@ -144,39 +165,83 @@ std::size_t countBelow(const float* __restrict v, const float* __restrict rn, st
   return n;
 }
 
-// nearestCentroid for rows x[0..rows) against ref, serially, exactly.
+// The two smallest v[c] - rn[c] over the c above thr, and the index of the
+// smallest (+inf and k if none)
+struct Above {
+  float lo1 = std::numeric_limits<float>::infinity(), lo2 = std::numeric_limits<float>::infinity();
+  std::size_t at = 0;
+};
+Above minAbove(const float* __restrict v, const float* __restrict rn, std::size_t k, float thr) {
+  Above r;
+  r.at = k;
+  for (std::size_t c = 0; c < k; ++c) {
+    const float lo = v[c] - rn[c];
+    if (!(lo > thr)) continue;
+    if (lo < r.lo1) {
+      r.lo2 = r.lo1;
+      r.lo1 = lo;
+      r.at = c;
+    } else if (lo < r.lo2) {
+      r.lo2 = lo;
+    }
+  }
+  return r;
+}
+
+// What the k-means bounds need besides the label: a second centroid, a lower
+// bound of its sqdist, and a lower bound of sqdist over all the others (0
+// when unknown; the second is then the label itself).
+struct Runner {
+  std::uint32_t* label2;
+  double* second;
+  double* rest;
+};
+
+// nearestCentroid for rows x[0..rows) against ref, serially, exactly. With
+// `run`, also the runners-up bounds (from the exact distances of the
+// candidates and the bounds of the others).
 void assignRows(const float* x, std::size_t rows, const Reference& ref, const float* m, std::size_t dim,
-                std::uint32_t* labels, float* dist2, Scratch& s) {
+                std::uint32_t* labels, float* dist2, Scratch& s, const Runner* run = nullptr, Centred pre = {}) {
   const std::size_t k = ref.k;
   if (!ref.finite || k == 0) {
     for (std::size_t i = 0; i < rows; ++i) {
       float d;
       labels[i] = nearestCentroid(x + i * dim, ref.rows, k, dim, &d);
       if (dist2) dist2[i] = d;
+      if (run) {
+        run->label2[i] = labels[i];
+        run->second[i] = run->rest[i] = 0.0;
+      }
     }
     return;
   }
   const double rel = relBound(dim), abs = absBound(dim);
   const float* nc = ref.normf.data();
   const float* rn = ref.rnorm.data();
+  constexpr double inf = std::numeric_limits<double>::infinity();
   for (std::size_t r0 = 0; r0 < rows; r0 += kRows) {
     const std::size_t b = std::min(kRows, rows - r0);
-    products(x + r0 * dim, b, ref, m, dim, s);
+    products(x + r0 * dim, b, ref, m, dim, s, pre.xc ? Centred{pre.xc + r0 * dim, pre.nx + r0} : Centred{});
     for (std::size_t i = 0; i < b; ++i) {
       const float* xi = x + (r0 + i) * dim;
-      std::uint32_t best = 0;
+      std::uint32_t best = 0, l2 = 0;
       float bd;
-      if (!(s.nx[i] < kHuge)) {
-        best = nearestCentroid(xi, ref.rows, k, dim, &bd);
+      double sec = 0.0, rst = 0.0;
+      if (!(s.nxp[i] < kHuge)) {
+        best = l2 = nearestCentroid(xi, ref.rows, k, dim, &bd);
       } else {
         // v_c = ‖c'‖² - 2 x'·c' estimates sqdist(x, c) - ‖x'‖² within
         // ±(rn_c + the row's share e): the nearest centroid is among those
         // with v_c - rn_c ≤ min over c of (v_c + rn_c) + 2e
         float* v = s.p.data() + i * k;
         const float minhi = combine(v, nc, rn, k);
-        const float thr = static_cast<float>(double(minhi) + 2.0 * (rel * s.nx[i] + abs));
+        const double share = rel * s.nxp[i] + abs;
+        const float thr = static_cast<float>(double(minhi) + 2.0 * share);
         const std::size_t candidates = countBelow(v, rn, k, thr);
         std::size_t c;
+        // the second and third exact distances among the candidates
+        float sd = std::numeric_limits<float>::infinity(), td = sd;
+        std::uint32_t si = 0;
         if (candidates == 1) {
           c = 0;
           while (!(v[c] - rn[c] <= thr)) ++c;
@@ -188,14 +253,50 @@ void assignRows(const float* x, std::size_t rows, const Reference& ref, const fl
             if (candidates == 0 || v[c] - rn[c] <= thr) {  // none (cannot happen): all
               const float d = sqdist(xi, ref.rows + c * dim, dim);
               if (d < bd) {
+                td = sd;
+                sd = bd;
+                si = best;
                 bd = d;
                 best = static_cast<std::uint32_t>(c);
+              } else if (d < sd) {
+                td = sd;
+                sd = d;
+                si = static_cast<std::uint32_t>(c);
+              } else {
+                td = std::min(td, d);
               }
             }
+        }
+        if (run && candidates > 0) {
+          // the others: sqdist ≥ ‖x'‖² + v_c - rn_c - e
+          const Above ab = minAbove(v, rn, k, thr);
+          const double lo1 = std::isfinite(ab.lo1) ? s.nxp[i] + double(ab.lo1) - share : inf;
+          const double lo2 = std::isfinite(ab.lo2) ? s.nxp[i] + double(ab.lo2) - share : inf;
+          if (candidates >= 2) {  // runner-up: the second candidate
+            l2 = si;
+            sec = double(sd);
+            rst = std::min(double(td), lo1);
+          } else if (ab.at < k) {  // the nearest by the bounds
+            l2 = static_cast<std::uint32_t>(ab.at);
+            sec = lo1;
+            rst = lo2;
+          } else {  // k == 1
+            l2 = best;
+            sec = rst = inf;
+          }
+          if (!(sec >= 0.0)) sec = 0.0;  // also NaN
+          if (!(rst >= 0.0)) rst = 0.0;
+        } else {
+          l2 = best;
         }
       }
       labels[r0 + i] = best;
       if (dist2) dist2[r0 + i] = bd;
+      if (run) {
+        run->label2[r0 + i] = l2;
+        run->second[r0 + i] = sec;
+        run->rest[r0 + i] = rst;
+      }
     }
   }
 }
@@ -321,6 +422,18 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
   std::vector<float> cand(trials * n), trial_rows(trials * dim);
   std::vector<std::size_t> ids;
   const double rel = relBound(dim), abs = absBound(dim);
+  // the rows centred on the mean once (with their squared norms) for the k
+  // steps of the seeding and the passes, unless that copy of the sample would be large
+  std::vector<float> xc;
+  std::vector<double> nx;
+  if (n * dim <= kKeepCentred) {
+    xc.resize(n * dim);
+    nx.resize(n);
+    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t i = b0; i < b1; ++i) nx[i] = centre(row(i), mean.data(), dim, xc.data() + i * dim);
+    });
+  }
+  auto centredAt = [&](std::size_t i) { return xc.empty() ? Centred{} : Centred{xc.data() + i * dim, nx.data() + i}; };
   for (std::size_t c = 1; c < k; ++c) {
     double acc = 0;
     for (std::size_t i = 0; i < n; ++i) cum[i] = acc += d2[i];
@@ -342,21 +455,23 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
     const std::size_t T = ids.size();
     for (std::size_t t = 0; t < T; ++t) std::copy_n(row(ids[t]), dim, trial_rows.data() + t * dim);
     const Reference ref = makeReference(trial_rows.data(), T, dim, mean.data());
+    const bool direct = dim <= kDirectSeedDim;
     parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
       thread_local Scratch s;
       double* pot = bpot.data() + blockOf(b0) * T;
       std::fill(pot, pot + T, 0.0);
       for (std::size_t r0 = b0; r0 < b1; r0 += kRows) {
         const std::size_t rows = std::min(kRows, b1 - r0);
-        if (ref.finite) products(row(r0), rows, ref, mean.data(), dim, s);
+        const bool use_products = ref.finite && !direct;
+        if (use_products) products(row(r0), rows, ref, mean.data(), dim, s, centredAt(r0));
         for (std::size_t ii = 0; ii < rows; ++ii) {
           const std::size_t i = r0 + ii;
-          const bool est = ref.finite && s.nx[ii] < kHuge;
+          const bool est = use_products && s.nxp[ii] < kHuge;
           for (std::size_t t = 0; t < T; ++t) {
             float v = d2[i];
             bool exact = true;
             if (est) {  // skipped when even the lower bound is beyond d2[i]
-              const double nn = s.nx[ii] + ref.norm[t];
+              const double nn = s.nxp[ii] + ref.norm[t];
               const double lower = nn - 2.0 * double(s.p[ii * T + t]) - (rel * nn + abs);
               exact = !(lower > double(d2[i]));
             }
@@ -382,61 +497,255 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
   }
 
   // ---- Lloyd
-  std::vector<double> bsum(blocks * k * dim), binert(blocks);
-  std::vector<std::uint64_t> bcount(blocks * k);
-  std::vector<std::uint32_t> labels(n), prev_labels;
   // Each pass assigns every point to its nearest centroid (which also gives the
   // statistics of the current centroids), then stops or moves the centroids:
   // at most max_iterations moves, so the result's statistics always describe
   // the centroids returned. It stops when no assignment changed, or when the
   // last move shifted the centroids by at most shift_tol (squared, summed).
+  //
+  // The assignments are the exact scan's (nearestCentroid) at every pass, but
+  // most points skip it (Hamerly, "Making k-means even faster", 2010): u[i]
+  // bounds the distance to the point's centroid from above, l[i] the distance
+  // to every other one from below, both as real (not rounded) distances, and
+  // both moved by the centroid shifts after each move. When
+  // u²(1+ε) + a < l²(1-ε) - a, where ε and a bound the relative and absolute
+  // rounding of sqdist, the scan's float distances still rank the point's
+  // centroid strictly first: its label stands. Otherwise u is tightened with
+  // sqdist and, if still undecided, the point is assigned again (by the
+  // products, which also give a new l). So labels, sums and centroids are
+  // those of the plain algorithm, bit for bit, pass after pass.
+  //
+  // Sums are kept per block and cluster (in point order, as the plain
+  // reduction) and recomputed only where a label entered or left; a centroid
+  // whose cluster did not change is not recomputed (it would not move).
+  const double eps = 2.0 * double(dim + 8) * 0x1.0p-24;  // ≥ twice γ_{d+3}, sqdist's relative rounding
+  const double up = 1.0 + 1e-12, down = 1.0 - 1e-12;    // the rounding of the bounds' own double arithmetic
+  auto upperOf = [&](float f) { return std::sqrt((double(f) + abs) / (1.0 - eps)) * up; };
+  auto lowerOf = [&](double f) { return f > abs ? std::sqrt((f - abs) / (1.0 + eps)) * down : 0.0; };
+  auto decided = [&](double u, double l) {
+    return u * u * (1.0 + eps + 1e-12) + 2.0 * abs < l * l * (1.0 - eps - 1e-12);  // false for NaN
+  };
+  std::vector<double> bsum(blocks * k * dim, 0.0), binert(blocks);
+  std::vector<std::uint64_t> bcount(blocks * k, 0);
+  std::vector<char> bdirty(blocks * k, 1);
+  std::vector<std::uint64_t> bchanged(blocks);
+  std::vector<std::uint32_t> labels(n);
+  std::vector<std::uint32_t> label2(n);          // a runner-up centroid of each point
+  std::vector<double> ub(n), lb(n), lb2(n), half(k, 0.0);
+  std::vector<double> sum(k * dim, 0.0), move(k, 0.0);  // move: the last shift of each centroid, real distance
+  std::vector<std::uint64_t> count(k, 0);
+  std::vector<char> dirty(k, 1);
+  bool d2_exact = true;  // d2[i] = sqdist to labels[i]'s current centroid for every i
   const std::uint32_t max_moves = std::max<std::uint32_t>(1, o.max_iterations);
   double shift = std::numeric_limits<double>::infinity();
+  auto refreshD2 = [&] {
+    if (d2_exact) return;
+    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
+      for (std::size_t i = b0; i < b1; ++i) d2[i] = sqdist(row(i), r.centroids.data() + labels[i] * dim, dim);
+    });
+    d2_exact = true;
+  };
   for (std::uint32_t it = 0;; ++it) {
     const Reference ref = makeReference(r.centroids.data(), k, dim, mean.data());
+    // the three largest moves: what the lower bounds lose
+    std::size_t top[3] = {k, k, k};
+    double mtop[3] = {0, 0, 0};
+    for (std::size_t c = 0; c < k; ++c) {
+      double m = move[c];
+      std::size_t at = c;
+      for (int q = 0; q < 3; ++q)
+        if (top[q] == k || m > mtop[q]) {
+          std::swap(m, mtop[q]);
+          std::swap(at, top[q]);
+          if (at == k) break;
+        }
+    }
+    auto moveExcept = [&](std::uint32_t a, std::uint32_t b) {  // the largest move of a centroid but a and b
+      for (int q = 0; q < 3; ++q)
+        if (top[q] != a && top[q] != b) return top[q] == k ? 0.0 : mtop[q];
+      return 0.0;
+    };
+    // half the distance from each centroid to the nearest other one, from
+    // below: a point within it of its centroid (ρ-scaled) is decided too
+    // (Hamerly's s; ‖x - c_j‖ ≥ ‖c_a - c_j‖ - ‖x - c_a‖ ≥ 2 s_a - u)
+    if (it > 0) {
+      parallelFor(k, [&](std::size_t a) {
+        double best = std::numeric_limits<double>::infinity();
+        const float* ca = r.centroids.data() + a * dim;
+        for (std::size_t c = 0; c < k; ++c) {
+          if (c == a) continue;
+          const float* cc = r.centroids.data() + c * dim;
+          double m = 0;
+          for (std::size_t j = 0; j < dim; ++j) {
+            const double d = double(ca[j]) - double(cc[j]);
+            m += d * d;
+          }
+          best = std::min(best, m);
+        }
+        half[a] = 0.5 * std::sqrt(best) * down;
+      }, 4);
+    }
+    bool skipped_any = false;
+    std::vector<char> bskipped(blocks, 0);
     parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
       const std::size_t b = blockOf(b0);
       thread_local Scratch sc;
-      assignRows(row(b0), b1 - b0, ref, mean.data(), dim, labels.data() + b0, d2.data() + b0, sc);
+      thread_local std::vector<std::uint32_t> queue, qlabel, qlabel2;
+      thread_local std::vector<float> qx, qxc, qd;
+      thread_local std::vector<double> qnx, qsec, qrest;
+      char* dirt = bdirty.data() + b * k;
+      std::uint64_t changed = 0;
+      auto relabel = [&](std::size_t i, std::uint32_t to) {
+        if (it > 0 && to != labels[i]) {
+          dirt[labels[i]] = 1;
+          ++changed;
+        }
+        dirt[to] = 1;
+        labels[i] = to;
+      };
+      queue.clear();
+      if (it == 0) {
+        for (std::size_t i = b0; i < b1; ++i) queue.push_back(static_cast<std::uint32_t>(i));
+      } else {
+        for (std::size_t i = b0; i < b1; ++i) {
+          const std::uint32_t a = labels[i], a2 = label2[i];
+          double u = (ub[i] + move[a]) * up;
+          const double l2 = std::max(0.0, lb2[i] - move[a2]) * down;    // to label2's centroid
+          const double l = std::max(0.0, lb[i] - moveExcept(a, a2)) * down;  // to every other one
+          lb[i] = l;
+          lb2[i] = l2;
+          if (decided(u, std::max(std::min(l, l2), (2.0 * half[a] - u) * down))) {
+            ub[i] = u;
+            bskipped[b] = 1;
+            continue;
+          }
+          const float f = sqdist(row(i), r.centroids.data() + a * dim, dim);
+          d2[i] = f;
+          ub[i] = u = upperOf(f);
+          const double sep = (2.0 * half[a] - u) * down;
+          if (decided(u, std::max(std::min(l, l2), sep))) continue;
+          if (a2 != a && decided(u, std::max(l, sep))) {
+            // only label2's centroid can be as near: the scan picks one of the two
+            const float f2 = sqdist(row(i), r.centroids.data() + a2 * dim, dim);
+            if (f2 < f || (f2 == f && a2 < a)) {
+              relabel(i, a2);
+              label2[i] = a;
+              d2[i] = f2;
+              ub[i] = upperOf(f2);
+              lb2[i] = lowerOf(double(f));
+            } else {
+              lb2[i] = lowerOf(double(f2));
+            }
+            continue;
+          }
+          queue.push_back(static_cast<std::uint32_t>(i));
+        }
+      }
+      // assign the undecided points again: the whole block when most are, else a gathered copy
+      const std::size_t q = queue.size();
+      if (q > 0) {
+        const bool whole = 2 * q >= b1 - b0;
+        const std::size_t rows_q = whole ? b1 - b0 : q;
+        qlabel.resize(rows_q);
+        qlabel2.resize(rows_q);
+        qd.resize(rows_q);
+        qsec.resize(rows_q);
+        qrest.resize(rows_q);
+        const Runner run{qlabel2.data(), qsec.data(), qrest.data()};
+        if (whole) {
+          assignRows(row(b0), b1 - b0, ref, mean.data(), dim, qlabel.data(), qd.data(), sc, &run, centredAt(b0));
+          for (std::size_t j = 0; j < q; ++j) {  // keep the queued ones only: the others are decided
+            const std::size_t ii = queue[j] - b0;
+            qlabel[j] = qlabel[ii];
+            qlabel2[j] = qlabel2[ii];
+            qd[j] = qd[ii];
+            qsec[j] = qsec[ii];
+            qrest[j] = qrest[ii];
+          }
+        } else {
+          qx.resize(q * dim);
+          for (std::size_t j = 0; j < q; ++j) std::copy_n(row(queue[j]), dim, qx.data() + j * dim);
+          Centred pre;
+          if (!xc.empty()) {
+            qxc.resize(q * dim);
+            qnx.resize(q);
+            for (std::size_t j = 0; j < q; ++j) {
+              std::copy_n(xc.data() + std::size_t(queue[j]) * dim, dim, qxc.data() + j * dim);
+              qnx[j] = nx[queue[j]];
+            }
+            pre = Centred{qxc.data(), qnx.data()};
+          }
+          assignRows(qx.data(), q, ref, mean.data(), dim, qlabel.data(), qd.data(), sc, &run, pre);
+        }
+        for (std::size_t j = 0; j < q; ++j) {
+          const std::size_t i = queue[j];
+          relabel(i, qlabel[j]);
+          label2[i] = qlabel2[j];
+          d2[i] = qd[j];
+          ub[i] = upperOf(qd[j]);
+          lb2[i] = lowerOf(qsec[j]);
+          lb[i] = lowerOf(qrest[j]);
+        }
+      }
+      bchanged[b] = changed;
+      // the block's sums and counts of the clusters a label entered or left
+      bool any = false;
+      for (std::size_t c = 0; c < k; ++c) any = any || dirt[c];
+      if (!any) return;
       double* s = bsum.data() + b * k * dim;
       std::uint64_t* cnt = bcount.data() + b * k;
-      std::fill(s, s + k * dim, 0.0);
-      std::fill(cnt, cnt + k, 0);
-      double in = 0;
+      for (std::size_t c = 0; c < k; ++c)
+        if (dirt[c]) {
+          std::fill(s + c * dim, s + (c + 1) * dim, 0.0);
+          cnt[c] = 0;
+        }
       for (std::size_t i = b0; i < b1; ++i) {
         const std::uint32_t l = labels[i];
-        in += d2[i];
+        if (!dirt[l]) continue;
         ++cnt[l];
         const float* x = row(i);
         double* sl = s + l * dim;
         for (std::size_t j = 0; j < dim; ++j) sl[j] += x[j];
       }
-      binert[b] = in;
     });
-    double inertia = 0;
-    std::vector<double> sum(k * dim, 0.0);
-    std::vector<std::uint64_t> count(k, 0);
-    for (std::size_t b = 0; b < blocks; ++b) {
-      inertia += binert[b];
-      for (std::size_t q = 0; q < k * dim; ++q) sum[q] += bsum[b * k * dim + q];
-      for (std::size_t c = 0; c < k; ++c) count[c] += bcount[b * k + c];
+    for (std::size_t b = 0; b < blocks; ++b) skipped_any = skipped_any || bskipped[b];
+    if (skipped_any) d2_exact = false;
+    std::uint64_t changed = 0;
+    for (std::size_t b = 0; b < blocks; ++b) changed += bchanged[b];
+    // the totals of the clusters that changed, reduced in block order
+    for (std::size_t c = 0; c < k; ++c) {
+      bool d = false;
+      for (std::size_t b = 0; b < blocks; ++b) d = d || bdirty[b * k + c];
+      dirty[c] = d;
+      if (!d) continue;
+      double* sc = sum.data() + c * dim;
+      std::fill(sc, sc + dim, 0.0);
+      count[c] = 0;
+      for (std::size_t b = 0; b < blocks; ++b) {
+        const double* bs = bsum.data() + (b * k + c) * dim;
+        for (std::size_t j = 0; j < dim; ++j) sc[j] += bs[j];
+        count[c] += bcount[b * k + c];
+      }
     }
+    std::fill(bdirty.begin(), bdirty.end(), 0);
     r.iterations = std::min(it + 1, max_moves);
-    r.inertia = inertia;
-    r.cluster_size = count;
-    const bool converged = it > 0 && (labels == prev_labels || shift <= shift_tol);
+    const bool converged = it > 0 && (changed == 0 || shift <= shift_tol);
     if (converged || it == max_moves) break;
-    labels.swap(prev_labels);
-    labels.resize(n);
     // update; an empty cluster takes the point farthest from its centroid
     shift = 0;
-    std::vector<char> taken(n, 0);
+    std::vector<char> taken;
+    if (std::find(count.begin(), count.end(), std::uint64_t(0)) != count.end()) refreshD2();  // before any move
     for (std::size_t c = 0; c < k; ++c) {
+      if (count[c] > 0 && !dirty[c]) {  // same members, same mean: it does not move
+        move[c] = 0.0;
+        continue;
+      }
       float* cc = r.centroids.data() + c * dim;
       std::vector<float> old(cc, cc + dim);
       if (count[c] > 0) {
         for (std::size_t j = 0; j < dim; ++j) cc[j] = static_cast<float>(sum[c * dim + j] / double(count[c]));
       } else {
+        if (taken.empty()) taken.assign(n, 0);
         std::size_t far = 0;
         float fd = -1.f;
         for (std::size_t i = 0; i < n; ++i)
@@ -448,12 +757,27 @@ KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const 
         d2[far] = 0.f;
         std::copy_n(row(far), dim, cc);
       }
+      double m = 0;
       for (std::size_t j = 0; j < dim; ++j) {
         const double d = double(cc[j]) - double(old[j]);
-        shift += d * d;
+        m += d * d;
       }
+      shift += m;
+      move[c] = std::sqrt(m) * up;
     }
+    if (!taken.empty()) d2_exact = false;  // d2[far] = 0 above, not its distance
   }
+  // the statistics of the last pass: exact distances, reduced in block order
+  refreshD2();
+  parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
+    double in = 0;
+    for (std::size_t i = b0; i < b1; ++i) in += d2[i];
+    binert[blockOf(b0)] = in;
+  });
+  double inertia = 0;
+  for (std::size_t b = 0; b < blocks; ++b) inertia += binert[b];
+  r.inertia = inertia;
+  r.cluster_size = count;
   return r;
 }
 

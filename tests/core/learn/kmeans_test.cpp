@@ -244,3 +244,161 @@ TEST(KMeans, DuplicatePointsStillGiveKCentroids) {
   EXPECT_EQ(r.centroids.size(), 9u);
   EXPECT_EQ(r.cluster_size[0] + r.cluster_size[1] + r.cluster_size[2], 50u);
 }
+
+namespace {
+// The plain algorithm, written from the documented scheme with nothing but
+// nearestCentroid: greedy k-means++ (2 + ln k candidates by D², the one of
+// least potential), then Lloyd passes that scan every point against every
+// centroid, sums per block of 2048 points in point order reduced in block
+// order, stopping when no label changes or the squared shift sum is at most
+// tol x the mean variance. kmeans() skips most of the work (bounds, kept
+// sums) and must still give exactly this.
+KMeansResult plainKMeans(const std::vector<float>& x, std::size_t dim, const KMeansOptions& o) {
+  const std::size_t n = x.size() / dim, k = o.k, B = 2048, blocks = (n + B - 1) / B;
+  auto row = [&](std::size_t i) { return x.data() + i * dim; };
+  auto sq = [&](const float* a, const float* c) {
+    float d;
+    nearestCentroid(a, c, 1, dim, &d);
+    return d;
+  };
+  std::mt19937_64 rng(o.seed);
+  auto u01 = [&] { return double(rng() >> 11) * 0x1.0p-53; };
+  std::vector<double> mu(dim, 0.0), var(dim, 0.0);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < dim; ++j) mu[j] += row(i)[j];
+  for (auto& m : mu) m /= double(n);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < dim; ++j) var[j] += (double(row(i)[j]) - mu[j]) * (double(row(i)[j]) - mu[j]);
+  double v = 0;
+  for (auto s : var) v += s / double(n);
+  v /= double(dim);
+  const double tol = o.tolerance * v;
+  KMeansResult r;
+  r.centroids.assign(k * dim, 0.f);
+  const std::size_t first = static_cast<std::size_t>(rng() % n);
+  std::copy_n(row(first), dim, r.centroids.data());
+  std::vector<float> d2(n);
+  for (std::size_t i = 0; i < n; ++i) d2[i] = sq(row(i), r.centroids.data());
+  const std::size_t trials = 2 + static_cast<std::size_t>(std::floor(std::log(double(k))));
+  std::vector<double> cum(n);
+  for (std::size_t c = 1; c < k; ++c) {
+    double acc = 0;
+    for (std::size_t i = 0; i < n; ++i) cum[i] = acc += d2[i];
+    std::vector<std::size_t> ids;
+    if (acc > 0) {
+      for (std::size_t t = 0; t < trials; ++t) {
+        std::size_t i = std::upper_bound(cum.begin(), cum.end(), u01() * acc) - cum.begin();
+        if (i >= n) {
+          i = n - 1;
+          while (i > 0 && d2[i] <= 0) --i;
+        }
+        ids.push_back(i);
+      }
+    } else {
+      ids.push_back(static_cast<std::size_t>(rng() % n));
+    }
+    std::size_t best = 0;
+    double best_pot = std::numeric_limits<double>::infinity();
+    std::vector<float> best_d2;
+    for (std::size_t t = 0; t < ids.size(); ++t) {
+      std::vector<double> bp(blocks, 0.0);
+      std::vector<float> nd(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        nd[i] = std::min(d2[i], sq(row(i), row(ids[t])));
+        bp[i / B] += nd[i];
+      }
+      double p = 0;
+      for (double q : bp) p += q;
+      if (p < best_pot) {
+        best_pot = p;
+        best = t;
+        best_d2 = nd;
+      }
+    }
+    std::copy_n(row(ids[best]), dim, r.centroids.data() + c * dim);
+    d2 = best_d2;
+  }
+  std::vector<std::uint32_t> label(n), prev;
+  double shift = std::numeric_limits<double>::infinity();
+  const std::uint32_t max_moves = std::max<std::uint32_t>(1, o.max_iterations);
+  for (std::uint32_t it = 0;; ++it) {
+    std::vector<double> bs(blocks * k * dim, 0.0), bi(blocks, 0.0);
+    std::vector<std::uint64_t> bc(blocks * k, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+      label[i] = nearestCentroid(row(i), r.centroids.data(), k, dim, &d2[i]);
+      const std::size_t b = i / B;
+      bi[b] += d2[i];
+      ++bc[b * k + label[i]];
+      for (std::size_t j = 0; j < dim; ++j) bs[(b * k + label[i]) * dim + j] += row(i)[j];
+    }
+    std::vector<double> sum(k * dim, 0.0);
+    std::vector<std::uint64_t> count(k, 0);
+    double inertia = 0;
+    for (std::size_t b = 0; b < blocks; ++b) {
+      inertia += bi[b];
+      for (std::size_t q = 0; q < k * dim; ++q) sum[q] += bs[b * k * dim + q];
+      for (std::size_t c = 0; c < k; ++c) count[c] += bc[b * k + c];
+    }
+    r.iterations = std::min(it + 1, max_moves);
+    r.inertia = inertia;
+    r.cluster_size = count;
+    if ((it > 0 && (label == prev || shift <= tol)) || it == max_moves) break;
+    prev = label;
+    shift = 0;
+    std::vector<char> taken(n, 0);
+    for (std::size_t c = 0; c < k; ++c) {
+      float* cc = r.centroids.data() + c * dim;
+      std::vector<float> old(cc, cc + dim);
+      if (count[c] > 0) {
+        for (std::size_t j = 0; j < dim; ++j) cc[j] = static_cast<float>(sum[c * dim + j] / double(count[c]));
+      } else {
+        std::size_t far = 0;
+        float fd = -1.f;
+        for (std::size_t i = 0; i < n; ++i)
+          if (!taken[i] && d2[i] > fd) {
+            fd = d2[i];
+            far = i;
+          }
+        taken[far] = 1;
+        d2[far] = 0.f;
+        std::copy_n(row(far), dim, cc);
+      }
+      for (std::size_t j = 0; j < dim; ++j) shift += (double(cc[j]) - double(old[j])) * (double(cc[j]) - double(old[j]));
+    }
+  }
+  r.samples = n;
+  return r;
+}
+
+void expectSameAsPlain(const std::vector<float>& x, std::size_t dim, const KMeansOptions& o, const std::string& what) {
+  const auto fast = kmeans(x.data(), x.size() / dim, dim, o);
+  const auto plain = plainKMeans(x, dim, o);
+  EXPECT_EQ(fast.iterations, plain.iterations) << what;
+  EXPECT_EQ(fast.centroids, plain.centroids) << what;
+  EXPECT_EQ(fast.cluster_size, plain.cluster_size) << what;
+  EXPECT_EQ(fast.inertia, plain.inertia) << what;
+}
+}  // namespace
+
+TEST(KMeans, BoundsGiveExactlyThePlainAlgorithm) {
+  KMeansOptions o;
+  o.seed = 4;
+  o.k = 12;
+  // overlapping blobs: many passes, labels changing late
+  expectSameAsPlain(blobs({{0, 0, 0}, {1, 1, 1}, {2, 0, 1}, {0, 2, 2}}, 1500, 0.7f, 8), 3, o, "blobs");
+  // FPFH-like (33 bins, the direct seeding) and PFHRGB-like (250 bins, the products)
+  o.k = 25;
+  expectSameAsPlain(histogramRows(5000, 3, 11, 12), 33, o, "fpfh-like");
+  o.k = 20;
+  o.max_iterations = 30;
+  expectSameAsPlain(histogramRows(2500, 2, 125, 13), 250, o, "pfhrgb-like");
+  // duplicates: ties everywhere, empty clusters refilled
+  std::vector<float> dup;
+  for (int i = 0; i < 3000; ++i) {
+    const float v = float(i % 7);
+    dup.insert(dup.end(), {v, v * 0.5f, 1.f});
+  }
+  o.k = 9;
+  o.max_iterations = 100;
+  expectSameAsPlain(dup, 3, o, "duplicates");
+}

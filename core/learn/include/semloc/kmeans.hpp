@@ -44,6 +44,9 @@ class SelectionSampler {
 
 /// data: n rows of dim floats. When o.max_samples > 0 and n is larger, a
 /// SelectionSampler(n, max_samples, seed) picks the rows clustered.
+/// Lloyd skips the points whose label provably stands (Hamerly-style bounds
+/// with the rounding of sqdist accounted for), so every pass gives the exact
+/// scan's labels and the result is that of the plain algorithm, bit for bit.
 /// Throws semloc::Error if n < k.
 KMeansResult kmeans(const float* data, std::size_t n, std::size_t dim, const KMeansOptions& o);
 
