@@ -6,6 +6,7 @@
 #include <unordered_map>
 
 #include "semloc/error.hpp"
+#include "semloc/parallel.hpp"
 
 namespace semloc {
 
@@ -15,49 +16,86 @@ inline bool finiteNormal(const pcl::Normal& n) {
 }
 }  // namespace
 
-Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel, bool build_tree) {
+std::vector<std::int64_t> surfaceIndices(const FrameCloud& frame, const Normals& normals, double voxel) {
   const Cloud& c = *frame.cloud;
   if (normals.size() != c.size())
     fail(frame.path, "normals (" + std::to_string(normals.size()) + ") do not match the cloud (" +
                          std::to_string(c.size()) + " points)");
-  std::vector<std::int64_t> keep;
-  keep.reserve(c.size());
+  const std::size_t n = c.size();
+  std::vector<char> keep(n, 0);
+  constexpr std::size_t kBlock = 1 << 15;
   if (voxel <= 0) {
-    for (std::size_t i = 0; i < c.size(); ++i)
-      if (pcl::isFinite(c[i]) && finiteNormal(normals[i])) keep.push_back(static_cast<std::int64_t>(i));
+    parallelBlocks(n, kBlock, [&](std::size_t a, std::size_t b) {
+      for (std::size_t i = a; i < b; ++i) keep[i] = pcl::isFinite(c[i]) && finiteNormal(normals[i]);
+    });
   } else {
-    // one representative per voxel: the point nearest the voxel centre
-    struct Best {
-      std::int64_t idx;
-      float d2;
-    };
-    std::unordered_map<std::uint64_t, std::size_t> slot;  // voxel key -> position in best
-    std::vector<Best> best;
+    // One representative per voxel: the point nearest the voxel centre, ties
+    // to the lower index. Points are spread over buckets by a hash of their
+    // voxel (in index order), each bucket solved on its own.
+    constexpr std::size_t kBuckets = 64;
     const double inv = 1.0 / voxel;
-    auto key = [](std::int64_t i, std::int64_t j, std::int64_t k) {
-      // 21 bits per axis (voxels of 1 cm cover +-10 km)
-      const std::uint64_t m = (1u << 21) - 1;
-      return (static_cast<std::uint64_t>(i) & m) | ((static_cast<std::uint64_t>(j) & m) << 21) |
-             ((static_cast<std::uint64_t>(k) & m) << 42);
-    };
-    for (std::size_t n = 0; n < c.size(); ++n) {
-      const auto& p = c[n];
-      if (!pcl::isFinite(p) || !finiteNormal(normals[n])) continue;
-      const double fx = std::floor(p.x * inv), fy = std::floor(p.y * inv), fz = std::floor(p.z * inv);
-      const float dx = static_cast<float>(p.x - (fx + 0.5) * voxel);
-      const float dy = static_cast<float>(p.y - (fy + 0.5) * voxel);
-      const float dz = static_cast<float>(p.z - (fz + 0.5) * voxel);
-      const float d2 = dx * dx + dy * dy + dz * dz;
-      const auto k = key(static_cast<std::int64_t>(fx), static_cast<std::int64_t>(fy), static_cast<std::int64_t>(fz));
-      auto [it, inserted] = slot.emplace(k, best.size());
-      if (inserted)
-        best.push_back({static_cast<std::int64_t>(n), d2});
-      else if (d2 < best[it->second].d2)  // strict: ties keep the lower index (seen first)
-        best[it->second] = {static_cast<std::int64_t>(n), d2};
+    std::vector<std::uint64_t> key(n);
+    std::vector<float> d2(n);
+    parallelBlocks(n, kBlock, [&](std::size_t a, std::size_t b) {
+      for (std::size_t i = a; i < b; ++i) {
+        const auto& p = c[i];
+        if (!pcl::isFinite(p) || !finiteNormal(normals[i])) {
+          d2[i] = -1.f;  // not a surface point
+          continue;
+        }
+        const double fx = std::floor(p.x * inv), fy = std::floor(p.y * inv), fz = std::floor(p.z * inv);
+        const float dx = static_cast<float>(p.x - (fx + 0.5) * voxel);
+        const float dy = static_cast<float>(p.y - (fy + 0.5) * voxel);
+        const float dz = static_cast<float>(p.z - (fz + 0.5) * voxel);
+        d2[i] = dx * dx + dy * dy + dz * dz;
+        // 21 bits per axis (voxels of 1 cm cover +-10 km)
+        const std::uint64_t m = (1u << 21) - 1;
+        key[i] = (static_cast<std::uint64_t>(static_cast<std::int64_t>(fx)) & m) |
+                 ((static_cast<std::uint64_t>(static_cast<std::int64_t>(fy)) & m) << 21) |
+                 ((static_cast<std::uint64_t>(static_cast<std::int64_t>(fz)) & m) << 42);
+      }
+    });
+    auto bucketOf = [&](std::size_t i) { return (key[i] * 0x9E3779B97F4A7C15ull) >> 58; };  // 64 buckets
+    std::vector<std::uint32_t> start(kBuckets + 1, 0);
+    for (std::size_t i = 0; i < n; ++i)
+      if (d2[i] >= 0) ++start[bucketOf(i) + 1];
+    for (std::size_t k = 0; k < kBuckets; ++k) start[k + 1] += start[k];
+    std::vector<std::uint32_t> order(start.back());
+    {
+      std::vector<std::uint32_t> fill(start.begin(), start.end() - 1);
+      for (std::size_t i = 0; i < n; ++i)
+        if (d2[i] >= 0) order[fill[bucketOf(i)]++] = static_cast<std::uint32_t>(i);
     }
-    for (const auto& b : best) keep.push_back(b.idx);
-    std::sort(keep.begin(), keep.end());
+    parallelFor(kBuckets, [&](std::size_t k) {
+      std::unordered_map<std::uint64_t, std::uint32_t> best;  // voxel -> point
+      best.reserve(start[k + 1] - start[k]);
+      for (std::size_t j = start[k]; j < start[k + 1]; ++j) {
+        const std::uint32_t i = order[j];
+        auto [it, inserted] = best.emplace(key[i], i);
+        if (!inserted && d2[i] < d2[it->second]) it->second = i;  // strict: ties keep the lower index
+      }
+      for (const auto& [v, i] : best) keep[i] = 1;  // distinct points: no two buckets write one byte
+    });
   }
+  // the kept indices, ascending
+  const std::size_t blocks = (n + kBlock - 1) / kBlock;
+  std::vector<std::size_t> count(blocks + 1, 0);
+  parallelFor(blocks, [&](std::size_t k) {
+    for (std::size_t i = k * kBlock; i < std::min(n, (k + 1) * kBlock); ++i) count[k + 1] += keep[i] != 0;
+  });
+  for (std::size_t k = 0; k < blocks; ++k) count[k + 1] += count[k];
+  std::vector<std::int64_t> out(count.back());
+  parallelFor(blocks, [&](std::size_t k) {
+    std::size_t o = count[k];
+    for (std::size_t i = k * kBlock; i < std::min(n, (k + 1) * kBlock); ++i)
+      if (keep[i]) out[o++] = static_cast<std::int64_t>(i);
+  });
+  return out;
+}
+
+Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel, bool build_tree) {
+  const Cloud& c = *frame.cloud;
+  std::vector<std::int64_t> keep = surfaceIndices(frame, normals, voxel);
   Surface s;
   s.cloud = std::make_shared<Cloud>();
   s.normals = std::make_shared<Normals>();

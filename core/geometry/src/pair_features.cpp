@@ -33,7 +33,7 @@ constexpr std::size_t kMaxColumns = 2048;  // per axis; farther points share the
 }
 
 RadiusGrid::RadiusGrid(const float* x, const float* y, const float* z, std::size_t n, double radius)
-    : x_(x), y_(y), z_(z), r2_(static_cast<float>(radius * radius)) {
+    : r2_(static_cast<float>(radius * radius)) {
   // A point FLANN keeps (float distance^2 < float(r^2)) is within r (1 + 1e-6)
   // of the query on each axis: columns of edge 1.001 r never miss one.
   cell_ = radius * 1.001;
@@ -62,17 +62,23 @@ RadiusGrid::RadiusGrid(const float* x, const float* y, const float* z, std::size
     std::vector<std::uint32_t> fill(start_.begin(), start_.end() - 1);
     for (std::size_t i = 0; i < n; ++i) order_[fill[col[i]]++] = static_cast<std::int32_t>(i);
   }
-  for (std::size_t c = 0; c < nx_ * ny_; ++c)
-    std::sort(order_.begin() + start_[c], order_.begin() + start_[c + 1],
-              [&](std::int32_t a, std::int32_t b) { return z[a] < z[b] || (z[a] == z[b] && a < b); });
+  parallelFor(
+      nx_ * ny_,
+      [&](std::size_t c) {
+        std::sort(order_.begin() + start_[c], order_.begin() + start_[c + 1],
+                  [&](std::int32_t a, std::int32_t b) { return z[a] < z[b] || (z[a] == z[b] && a < b); });
+      },
+      64);
   sx_.resize(n);
   sy_.resize(n);
   sz_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    sx_[i] = x[order_[i]];
-    sy_[i] = y[order_[i]];
-    sz_[i] = z[order_[i]];
-  }
+  parallelBlocks(n, 1 << 14, [&](std::size_t a, std::size_t b) {
+    for (std::size_t i = a; i < b; ++i) {
+      sx_[i] = x[order_[i]];
+      sy_[i] = y[order_[i]];
+      sz_[i] = z[order_[i]];
+    }
+  });
 }
 
 std::size_t RadiusGrid::column(double x, double y) const {
@@ -384,23 +390,28 @@ void pairKernel(const Neighbourhood& nb, std::size_t si, std::size_t begin, std:
   }
 }
 
-PointSoA toSoA(const Surface& s) {
+/// makeSurface's points, straight into structure-of-arrays form (in parallel).
+PointSoA surfaceSoA(const FeatureInput& in, double voxel) {
+  const std::vector<std::int64_t> idx = surfaceIndices(in.frame, in.normals, voxel);
+  const Cloud& c = *in.frame.cloud;
   PointSoA o;
-  const std::size_t n = s.empty() ? 0 : s.cloud->size();
-  o.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& p = (*s.cloud)[i];
-    const auto& q = (*s.normals)[i];
-    o.x[i] = p.x;
-    o.y[i] = p.y;
-    o.z[i] = p.z;
-    o.nx[i] = q.normal_x;
-    o.ny[i] = q.normal_y;
-    o.nz[i] = q.normal_z;
-    o.r[i] = p.r;
-    o.g[i] = p.g;
-    o.b[i] = p.b;
-  }
+  o.resize(idx.size());
+  parallelBlocks(idx.size(), 1 << 14, [&](std::size_t a, std::size_t b) {
+    for (std::size_t i = a; i < b; ++i) {
+      const auto k = static_cast<std::size_t>(idx[i]);
+      const auto& p = c[k];
+      const auto& q = in.normals[k];
+      o.x[i] = p.x;
+      o.y[i] = p.y;
+      o.z[i] = p.z;
+      o.nx[i] = q.normal_x;
+      o.ny[i] = q.normal_y;
+      o.nz[i] = q.normal_z;
+      o.r[i] = p.r;
+      o.g[i] = p.g;
+      o.b[i] = p.b;
+    }
+  });
   return o;
 }
 
@@ -427,15 +438,13 @@ struct Scratch {
 };
 
 struct Frame {
-  Surface surface;
   PointSoA soa;
   std::unique_ptr<RadiusGrid> grid;
 };
 
 Frame prepareFrame(const FeatureInput& in, double radius, double voxel) {
   Frame f;
-  f.surface = makeSurface(in.frame, in.normals, voxel, /*build_tree=*/false);
-  f.soa = toSoA(f.surface);
+  f.soa = surfaceSoA(in, voxel);
   f.grid = std::make_unique<RadiusGrid>(f.soa.x.data(), f.soa.y.data(), f.soa.z.data(), f.soa.size(), radius);
   return f;
 }

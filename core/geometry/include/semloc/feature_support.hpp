@@ -33,6 +33,8 @@ struct Surface {
   bool empty() const { return !cloud || cloud->empty(); }
 };
 Surface makeSurface(const FrameCloud& frame, const Normals& normals, double voxel, bool build_tree = true);
+/// The frame indices of makeSurface's points (ascending), computed in parallel.
+std::vector<std::int64_t> surfaceIndices(const FrameCloud& frame, const Normals& normals, double voxel);
 
 /// The keypoints as PCL points: their xyz, with the colour of the frame point
 /// they index (or of the nearest surface point when the index is -1).

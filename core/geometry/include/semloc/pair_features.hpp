@@ -43,7 +43,7 @@ struct PointSoA {
 /// column; a query scans the 3 x 3 columns around it within the z slab.
 class RadiusGrid {
  public:
-  /// Takes the points' positions (they must stay alive: not copied).
+  /// Copies what it needs of the points' positions.
   RadiusGrid(const float* x, const float* y, const float* z, std::size_t n, double radius);
   /// Appends to idx / d2 the points within the radius of q (unsorted);
   /// returns how many it appended.
@@ -54,7 +54,6 @@ class RadiusGrid {
 
  private:
   std::size_t column(double x, double y) const;
-  const float *x_, *y_, *z_;
   float r2_;
   double cell_, x0_, y0_, zr_;
   std::size_t nx_ = 0, ny_ = 0;
