@@ -497,6 +497,28 @@ void appendDescriptors(const std::vector<std::size_t>& kept, const std::vector<f
   }
 }
 
+/// Keypoint k's neighbourhood, in FLANN's order, gathered into s.nb; its size.
+std::size_t keypointNeighbourhood(const FeatureInput& in, const Frame& f, std::size_t k, Scratch& s) {
+  s.idx.clear();
+  s.d2.clear();
+  const float* q = &in.keypoints.xyz[3 * k];
+  const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
+  RadiusGrid::sortFlann(s.idx, s.d2);
+  s.nb.gather(f.soa, s.idx.data(), n);
+  return n;
+}
+
+/// PFH / PFHRGB bins from their pair counts (two interleaved copies): PCL's
+/// float sums of 100 / (n (n - 1) / 2) per pair.
+template <int kDim>
+void replayBins(const std::uint32_t (&cnt)[2][kDim], std::size_t n, ReplayTable& table, float* o) {
+  const float incr = 100.0f / static_cast<float>(n * (n - 1) / 2);
+  std::uint64_t total[kDim], most = 0;
+  for (int k = 0; k < kDim; ++k) most = std::max(most, total[k] = std::uint64_t(cnt[0][k]) + cnt[1][k]);
+  table.build(incr, most);
+  for (int k = 0; k < kDim; ++k) o[k] = table.at(total[k]);
+}
+
 }  // namespace
 
 std::uint64_t exactPairCount() { return t_exact_pairs; }
@@ -653,12 +675,7 @@ FeatureOutput nativePfh(const FeatureInput& in, double radius, double voxel, lon
     Scratch s;
     ReplayTable table;
     for (std::size_t i = a; i < b; ++i) {
-      s.idx.clear();
-      s.d2.clear();
-      const float* q = &in.keypoints.xyz[3 * kept[i]];
-      const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
-      RadiusGrid::sortFlann(s.idx, s.d2);
-      s.nb.gather(f.soa, s.idx.data(), n);
+      const std::size_t n = keypointNeighbourhood(in, f, kept[i], s);
       // computePointPFHSignature: pairs (i, j < i), i the first point. PFH's
       // computePairFeatures ignores pcl::computePairFeatures' failure: such a
       // pair counts with f = 0
@@ -670,12 +687,7 @@ FeatureOutput nativePfh(const FeatureInput& in, double radius, double voxel, lon
           for (std::size_t k = 0; k < e - a0; ++k)
             ++cnt[k & 1][s.st[k] == 0 ? s.b1[k] + kNr * s.b2[k] + kNr * kNr * s.b3[k] : zero];
         }
-      const float incr = 100.0f / static_cast<float>(n * (n - 1) / 2);
-      float* o = &values[i * kDim];
-      std::uint64_t total[kDim], most = 0;
-      for (int k = 0; k < kDim; ++k) most = std::max(most, total[k] = std::uint64_t(cnt[0][k]) + cnt[1][k]);
-      table.build(incr, most);
-      for (int k = 0; k < kDim; ++k) o[k] = table.at(total[k]);
+      replayBins<kDim>(cnt, n, table, &values[i * kDim]);
     }
   });
   appendDescriptors(kept, values, kDim, out);
@@ -702,12 +714,7 @@ struct ColourCodes {
 int lastValidColour(const FeatureInput& in, const Frame& f, const ColourCodes& cc, std::size_t k) {
   Scratch s;
   for (std::size_t kk = k; kk-- > 0;) {
-    s.idx.clear();
-    s.d2.clear();
-    const float* q = &in.keypoints.xyz[3 * kk];
-    const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
-    RadiusGrid::sortFlann(s.idx, s.d2);
-    s.nb.gather(f.soa, s.idx.data(), n);
+    const std::size_t n = keypointNeighbourhood(in, f, kk, s);
     for (std::size_t p = n; p-- > 0;)
       for (std::size_t e = n; e > 0;) {
         const std::size_t a0 = e > kBlock ? e - kBlock : 0;
@@ -740,12 +747,7 @@ FeatureOutput nativePfhrgb(const FeatureInput& in, double radius, double voxel, 
     Scratch s;
     ReplayTable table;
     for (std::size_t i = a; i < b; ++i) {
-      s.idx.clear();
-      s.d2.clear();
-      const float* q = &in.keypoints.xyz[3 * kept[i]];
-      const std::size_t n = f.grid->search(q[0], q[1], q[2], s.idx, s.d2);
-      RadiusGrid::sortFlann(s.idx, s.d2);
-      s.nb.gather(f.soa, s.idx.data(), n);
+      const std::size_t n = keypointNeighbourhood(in, f, kept[i], s);
       // computePointPFHRGBSignature: every ordered pair (i, j), i != j
       std::uint32_t cnt[2][kDim] = {};
       const std::uint8_t* R = s.nb.r.data();
@@ -783,12 +785,7 @@ FeatureOutput nativePfhrgb(const FeatureInput& in, double radius, double voxel, 
         const int prev = lastValidColour(in, f, cc, kept[i]);
         cnt[0][prev >= 0 ? prev : zero_colour] += pending;
       }
-      const float incr = 100.0f / static_cast<float>(n * (n - 1) / 2);
-      float* o = &values[i * kDim];
-      std::uint64_t total[kDim], most = 0;
-      for (int k = 0; k < kDim; ++k) most = std::max(most, total[k] = std::uint64_t(cnt[0][k]) + cnt[1][k]);
-      table.build(incr, most);
-      for (int k = 0; k < kDim; ++k) o[k] = table.at(total[k]);
+      replayBins<kDim>(cnt, n, table, &values[i * kDim]);
     }
   });
   appendDescriptors(kept, values, kDim, out);
