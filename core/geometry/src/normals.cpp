@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "semloc/error.hpp"
+#include "semloc/parallel.hpp"
 
 namespace semloc {
 
@@ -38,8 +39,70 @@ Normals::Ptr nanNormals(const Cloud& c) {
   return out;
 }
 
+using IINE = pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>;
+
+/// PCL's covariance-matrix integral-image normals, its pixel loop run in
+/// parallel. The distance map and the integral images come from PCL itself
+/// (a compute() on one pixel builds both); then every pixel goes through the
+/// estimator's own public computePointNormal, with the rectangle PCL's
+/// computeFeatureFull would set for it, pixels grouped by rectangle so the
+/// estimator is only read while the groups run. The normals are PCL's bit for
+/// bit (tests/core/geometry/normals_test.cpp). False when the frame is too
+/// small for the border: the caller then runs PCL's loop.
+bool covarianceNormalsInParallel(const Cloud& c, IINE& ne, float smoothing, Normals& out) {
+  const unsigned w = c.width, h = c.height;
+  const auto border = static_cast<unsigned>(static_cast<int>(smoothing));  // computeFeatureFull's
+  if (h <= 2 * border + 1 || w <= 2 * border + 1) return false;
+  // PCL's distance map (and a first normal: the integral images)
+  std::size_t first = 0;
+  while (first < c.size() && !pcl::isFinite(c[first])) ++first;
+  if (first == c.size()) return true;  // no point: all NaN
+  ne.setIndices(std::make_shared<pcl::Indices>(1, static_cast<pcl::index_t>(first)));
+  Normals one;
+  ne.compute(one);
+  const float* dist = ne.getDistanceMap();
+  if (!dist) return false;
+  // computeFeatureFull, BORDER_POLICY_IGNORE, no depth-dependent smoothing:
+  // interior pixels with a finite depth and min(distance, smoothing) > 2 get
+  // the rectangle int(that) squared; every other pixel stays NaN
+  constexpr int kMaxRect = 64;
+  std::vector<std::vector<std::uint32_t>> group(kMaxRect + 1);
+  bool any = false;
+  for (unsigned ri = border; ri < h - border; ++ri)
+    for (unsigned ci = border; ci < w - border; ++ci) {
+      const std::size_t i = std::size_t(ri) * w + ci;
+      if (!std::isfinite(c[i].z)) continue;
+      const float sm = std::min(dist[i], smoothing);
+      if (!(sm > 2.0f)) continue;
+      const int r = static_cast<int>(sm);
+      if (r > kMaxRect) return false;
+      group[static_cast<std::size_t>(r)].push_back(static_cast<std::uint32_t>(i));
+      any = true;
+    }
+  if (!any) return true;
+  // the integral images are built by the first computePointNormal: do it here, serially
+  for (int r = 0; r <= kMaxRect; ++r)
+    if (!group[static_cast<std::size_t>(r)].empty()) {
+      const auto i = group[static_cast<std::size_t>(r)][0];
+      ne.setRectSize(r, r);
+      ne.computePointNormal(static_cast<int>(i % w), static_cast<int>(i / w), i, out[i]);
+      break;
+    }
+  for (int r = 0; r <= kMaxRect; ++r) {
+    const auto& g = group[static_cast<std::size_t>(r)];
+    if (g.empty()) continue;
+    ne.setRectSize(r, r);  // then only read by computePointNormal
+    parallelBlocks(g.size(), 4096, [&](std::size_t a, std::size_t b) {
+      for (std::size_t k = a; k < b; ++k) {
+        const auto i = g[k];
+        ne.computePointNormal(static_cast<int>(i % w), static_cast<int>(i / w), i, out[i]);
+      }
+    });
+  }
+  return true;
+}
+
 Normals::Ptr integralNormals(const FrameCloud& f, const Params& p) {
-  using IINE = pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>;
   const std::string m = p.str("normal_integral");
   IINE::NormalEstimationMethod method;
   if (m == "covariance")
@@ -68,7 +131,14 @@ Normals::Ptr integralNormals(const FrameCloud& f, const Params& p) {
   ne.setNormalSmoothingSize(static_cast<float>(smoothing));
   ne.setMaxDepthChangeFactor(static_cast<float>(depth_change));
   ne.setInputCloud(f.cloud);
-  ne.compute(*out);
+  if (method != IINE::COVARIANCE_MATRIX || !covarianceNormalsInParallel(c, ne, static_cast<float>(smoothing), *out)) {
+    IINE plain;  // PCL's own loop
+    plain.setNormalEstimationMethod(method);
+    plain.setNormalSmoothingSize(static_cast<float>(smoothing));
+    plain.setMaxDepthChangeFactor(static_cast<float>(depth_change));
+    plain.setInputCloud(f.cloud);
+    plain.compute(*out);
+  }
   // The estimator leaves NaN on borders and where the depth changes; make the
   // "undefined" convention strict: a normal is either fully finite or all NaN.
   const float nan = std::numeric_limits<float>::quiet_NaN();

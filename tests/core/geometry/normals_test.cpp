@@ -1,6 +1,7 @@
 // semloc::computeNormals on the real Kinect frames and on synthetic clouds.
 #include <gtest/gtest.h>
 #include <pcl/common/point_tests.h>
+#include <pcl/features/integral_image_normal.h>
 
 #include <cmath>
 #include <cstring>
@@ -192,6 +193,41 @@ TEST(Normals, BadParametersThrowNamingTheFrame) {
     }
   }
   EXPECT_THROW(computeNormals(f, normalParams({"normal_method=radius", "normal_radius=0"})), Error);
+}
+
+}  // namespace
+
+namespace {
+
+// The covariance-matrix normals run PCL's pixel loop in parallel: they must be
+// PCL's own, bit for bit, whatever the thread count.
+TEST(Normals, IntegralCovarianceInParallelIsPclBitForBit) {
+  for (const auto& path : semloc::test::kinectFrames()) {
+    const auto f = semloc::loadFrame(path);
+    for (const char* smoothing : {"10", "4.5"}) {
+      const auto ours = semloc::computeNormals(f, normalParams({std::string("normal_smoothing=") + smoothing}));
+      pcl::IntegralImageNormalEstimation<semloc::PointT, pcl::Normal> ne;
+      ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+      ne.setNormalSmoothingSize(std::stof(smoothing));
+      ne.setMaxDepthChangeFactor(0.02f);
+      ne.setInputCloud(f.cloud);
+      semloc::Normals ref;
+      ne.compute(ref);
+      ASSERT_EQ(ref.size(), ours->size());
+      std::size_t finite = 0;
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        const auto& a = (*ours)[i];
+        const auto& b = ref[i];
+        const bool fb = finiteNormal(b) && pcl::isFinite((*f.cloud)[i]);  // semloc's strict NaN convention
+        ASSERT_EQ(finiteNormal(a), fb) << path << " point " << i;
+        if (!fb) continue;
+        ++finite;
+        ASSERT_EQ(std::memcmp(a.normal, b.normal, 3 * sizeof(float)), 0) << path << " point " << i;
+        ASSERT_EQ(std::memcmp(&a.curvature, &b.curvature, sizeof(float)), 0) << path << " point " << i;
+      }
+      EXPECT_GT(finite, ref.size() / 4) << path;
+    }
+  }
 }
 
 }  // namespace
