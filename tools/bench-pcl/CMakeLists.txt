@@ -3,6 +3,7 @@
 #   pcl-baseline   load, normals, uniform sampling, FPFH/PFH/PFHRGB; plain PCL,
 #                  single-threaded, no semloc code
 #   bench-compare  semloc's keypoints + descriptors against pcl-baseline's output
+#   bench-frame    one frame in one process (read, normals, feature) at 1 and 2 threads
 add_executable(pcl-baseline pcl_baseline.cpp)
 target_link_libraries(pcl-baseline PRIVATE semloc_pcl)
 target_compile_options(pcl-baseline PRIVATE -Wall -Wextra)
@@ -11,4 +12,8 @@ add_executable(bench-compare compare.cpp)
 target_link_libraries(bench-compare PRIVATE semloc_cli)
 target_compile_options(bench-compare PRIVATE -Wall -Wextra)
 
-add_dependencies(semloc_tools pcl-baseline bench-compare)
+add_executable(bench-frame frame.cpp)
+target_link_libraries(bench-frame PRIVATE semloc_core TBB::tbb)
+target_compile_options(bench-frame PRIVATE -Wall -Wextra)
+
+add_dependencies(semloc_tools pcl-baseline bench-compare bench-frame)
