@@ -161,3 +161,49 @@ TEST(Stages, IntegerOptionsAreDecimalOnly) {
   EXPECT_NE(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("leading zero"), std::string::npos) << r.output;
 }
+
+// The chain is checked, not only recorded: histograms encoded with another
+// dictionary of the same feature and K are refused by the model.
+TEST(Stages, ClassifyRefusesHistogramsOfAnotherDictionary) {
+  TempDir d("stages");
+  semloc::DescriptorSet ds;
+  ds.sequence = "s";
+  ds.classes.code = {"CR", "HA"};
+  ds.classes.name = {"Corridor", "Hall"};
+  ds.detector = "us";
+  ds.feature = "fpfh";
+  ds.dim = 2;
+  ds.offsets = {0};
+  for (int f = 0; f < 12; ++f) {
+    ds.frames.id.push_back("f" + std::to_string(f));
+    ds.frames.cloud.push_back(d / ("f" + std::to_string(f) + ".pcd"));
+    ds.frames.label.push_back(f % 2);
+    for (int k = 0; k < 10; ++k) {
+      ds.values.push_back(float((f % 2) * 5 + k % 3));
+      ds.values.push_back(float((k * 7 + f) % 11));
+      ds.keypoint.push_back(k);
+    }
+    ds.offsets.push_back(ds.keypoint.size());
+    ds.keypoints.push_back(10);
+    ds.dropped.push_back(0);
+  }
+  semloc::writeDescriptors(d / "d.h5", ds);
+  for (const char* seed : {"1", "2"}) {
+    auto r = run(bin("cluster") + " --descriptors " + (d / "d.h5") + " -k 4 --seed " + seed + " --out " +
+                 (d / (std::string("dict") + seed + ".h5")) + " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    r = run(bin("encode") + " --descriptors " + (d / "d.h5") + " --dictionary " +
+            (d / (std::string("dict") + seed + ".h5")) + " --out " + (d / (std::string("h") + seed + ".h5")) +
+            " --quiet");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  ASSERT_FALSE(sameBytes(d / "dict1.h5", d / "dict2.h5")) << "the two seeds must give two dictionaries";
+  auto r = run(bin("train") + " --histograms " + (d / "h1.h5") + " --classifier knn --out " + (d / "model.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(bin("classify") + " --model " + (d / "model.h5") + " --histograms " + (d / "h1.h5") + " --out " +
+          (d / "ok.h5") + " --quiet");
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  expectFailsNaming(bin("classify") + " --model " + (d / "model.h5") + " --histograms " + (d / "h2.h5") + " --out " +
+                        (d / "bad.h5"),
+                    d / "h2.h5", d / "bad.h5", "encoded with dictionary");
+}

@@ -24,6 +24,12 @@ std::string hashFile(const std::string& path) {
   return hex;
 }
 
+std::string hashBytes(const void* data, std::size_t n) {
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(XXH3_64bits(data, n)));
+  return hex;
+}
+
 Json inputRecord(const std::string& path) { return {{"path", path}, {"xxh3_64", hashFile(path)}}; }
 
 }  // namespace semloc

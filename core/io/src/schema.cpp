@@ -1,5 +1,7 @@
 #include "semloc/schema.hpp"
 
+#include "semloc/hash.hpp"
+
 #include <algorithm>
 
 #include "semloc/error.hpp"
@@ -340,6 +342,8 @@ Dictionary readDictionary(const std::string& path) {
   return d;
 }
 
+std::string Dictionary::codebook() const { return hashBytes(centroids.data(), centroids.size() * sizeof(float)); }
+
 // ------------------------------------------------------------------ histograms
 HistogramWriter::HistogramWriter(const std::string& path, const HistogramSet& h)
     : w_(std::make_unique<H5Writer>(path)), frames_(h.frames.size()), dim_(h.histograms.cols) {
@@ -350,6 +354,7 @@ HistogramWriter::HistogramWriter(const std::string& path, const HistogramSet& h)
   root.attr("encoding", h.encoding);
   root.attr("detector", h.detector);
   root.attr("feature", h.feature);
+  root.attr("codebook", h.codebook);
   root.attr("dim", static_cast<std::int64_t>(dim_));
   rows_ = std::make_unique<H5RowWriter>(root, "histograms", H5Elem::F32, std::vector<hsize_t>{dim_}, frames_);
 }
@@ -377,6 +382,7 @@ HistogramReader::HistogramReader(const std::string& path) : r_(std::make_unique<
   h_.encoding = root.attrString("encoding");
   h_.detector = root.attrString("detector");
   h_.feature = root.attrString("feature");
+  h_.codebook = root.hasAttr("codebook") ? root.attrString("codebook") : "";  // absent before 0.1.0's issue 9 work
   auto dim = root.attrInt("dim");
   auto dims = root.dims("histograms");
   if (dims.size() != 2 || dims[0] != h_.frames.size() || static_cast<std::int64_t>(dims[1]) != dim || dim <= 0)

@@ -21,6 +21,7 @@ void writeModel(const std::string& path, const ModelInfo& m, const Classifier& c
   root.attr("encoding", m.encoding);
   root.attr("feature", m.feature);
   root.attr("detector", m.detector);
+  root.attr("codebook", m.codebook);
   auto cl = root.group(schema::kClasses);
   cl.write("code", m.classes.code);
   cl.write("name", m.classes.name);
@@ -52,6 +53,7 @@ Model readModel(const std::string& path) {
   m.encoding = root.attrString("encoding");
   m.feature = root.attrString("feature");
   m.detector = root.attrString("detector");
+  m.codebook = root.hasAttr("codebook") ? root.attrString("codebook") : "";
   auto cl = root.openGroup(schema::kClasses);
   cl.read("code", m.classes.code);
   cl.read("name", m.classes.name);
@@ -127,6 +129,7 @@ Model trainModel(const HistogramSet& h, const std::string& path, const std::stri
   m.fit_info = out.classifier->fitInfo();
   m.dim = static_cast<std::uint32_t>(h.histograms.cols);
   m.encoding = h.encoding;
+  m.codebook = h.codebook;
   m.feature = h.feature;
   m.detector = h.detector;
   m.sequence = h.sequence;
@@ -148,6 +151,11 @@ void checkHistogramsAgainstModel(const Model& model, const std::string& model_pa
   if (h.encoding != m.encoding || h.feature != m.feature || h.detector != m.detector)
     fail(hist_path, "histograms are " + h.encoding + "/" + h.feature + "/" + h.detector +
                         " but the model was trained on " + m.encoding + "/" + m.feature + "/" + m.detector + both);
+  // the same K is not the same dictionary: the words must be the model's
+  if (!h.codebook.empty() && !m.codebook.empty() && h.codebook != m.codebook)
+    fail(hist_path, "histograms were encoded with dictionary " + h.codebook +
+                        " but the model was trained on histograms of dictionary " + m.codebook +
+                        " (same feature and K, other words)" + both);
 }
 
 PredictionArtifact classifyHistograms(const Model& model, const std::string& model_path, const HistogramSet& h,

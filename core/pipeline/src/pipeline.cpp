@@ -261,6 +261,7 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
   h.encoding = "bow";
   h.detector = d.detector;
   h.feature = d.feature;
+  h.codebook = dict.codebook();
   h.histograms.cols = dict.k;
   const std::size_t n = d.frames.size(), w = inFlight(so);
   HistogramWriter writer(out, h);

@@ -70,10 +70,10 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 // dictionary: /centroids float32[K,D], /cluster_size uint64[K]; attributes feature, detector, k, dim,
 //            seed, iterations, inertia, samples
 // histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
-//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim
+//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim, codebook (bow: Dictionary::codebook() of the dictionary used; global: "")
 // model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
 //            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
-//            fit_info (JSON), dim, encoding, feature, detector (of the training histograms).
+//            fit_info (JSON), dim, encoding, feature, detector, codebook (of the training histograms).
 //            Read and written by semloc/model.hpp.
 //   svm /model: libsvm_model (string: libsvm's own model text, support vectors numbered 1..n_sv),
 //            support_vectors float32[n_sv,D], sv_train_index int64[n_sv], class_index int32[n_labels] (libsvm label order);
@@ -142,11 +142,14 @@ struct Dictionary {
   std::vector<std::uint64_t> cluster_size;
   std::uint64_t seed = 0, iterations = 0, samples = 0;
   double inertia = 0.0;
+  /// The dictionary's identity: XXH3-64 of its centroids' float32 bytes (hex).
+  std::string codebook() const;
 };
 
 struct HistogramSet : SequenceHeader {
   std::string encoding;                 // "bow" or "global"
   std::string detector, feature;
+  std::string codebook;                 // bow: the dictionary's codebook() hash; global: "" (attribute "codebook")
   Matrix histograms;                    // N x dim
   std::vector<std::uint64_t> descriptors; // N: local descriptors that voted (1 for global)
 };

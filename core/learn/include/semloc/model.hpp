@@ -29,6 +29,7 @@ struct ModelInfo {
   Json fit_info = Json::object();
   std::uint32_t dim = 0;
   std::string encoding, feature, detector;  // of the training histograms
+  std::string codebook;                     // their dictionary's identity (HistogramSet::codebook)
   std::string sequence;                     // training sequence
   ClassList classes;
   std::vector<std::int32_t> train_labels;
