@@ -56,5 +56,6 @@ int main(int argc, char** argv) {
                std::to_string(info.make(params)->dim()) + " (" + std::to_string(t.dropped) + " of " +
                std::to_string(t.keypoints) + " keypoints dropped) in " + std::to_string(t.frames) + " frames (" +
                formatSeconds(t.seconds) + ")");
+    if (auto w = describeDropWarning(t, params); !w.empty()) cli.report(w);
   });
 }

@@ -207,3 +207,19 @@ TEST(Stages, ClassifyRefusesHistogramsOfAnotherDictionary) {
                         (d / "bad.h5"),
                     d / "h2.h5", d / "bad.h5", "encoded with dictionary");
 }
+
+// describe says in one line when it drops most keypoints, and why.
+TEST(Stages, DescribeWarnsWhenMostKeypointsAreDropped) {
+  TempDir d("stages");
+  writeKinectManifest(d);
+  auto r = run(bin("detect") + " --manifest " + (d / "m.json") + " --sequence s --out " + (d / "kp.h5") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  r = run(bin("describe") + " --keypoints " + (d / "kp.h5") + " --feature fpfh --param radius=0.004 --out " +
+          (d / "tiny.h5") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(countOf(r.output, "warning:"), 1u) << r.output;
+  EXPECT_NE(r.output.find("within radius 0.004 m"), std::string::npos) << r.output;
+  r = run(bin("describe") + " --keypoints " + (d / "kp.h5") + " --feature fpfh --out " + (d / "ok.h5") + " --quiet");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output.find("warning:"), std::string::npos) << r.output;
+}

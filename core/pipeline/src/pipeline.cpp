@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <sstream>
 
 #include "semloc/error.hpp"
 #include "semloc/normals.hpp"
@@ -95,6 +96,24 @@ StageTotals detectSequence(const Manifest& m, const std::string& sequence, const
         progress.advance();
       });
   return complete(writer, progress, t, n);
+}
+
+std::string describeDropWarning(const StageTotals& t, const Params& p) {
+  if (t.keypoints == 0 || 2 * t.dropped <= t.keypoints) return "";
+  const auto pct = static_cast<int>(100.0 * double(t.dropped) / double(t.keypoints) + 0.5);
+  std::string w = "warning: " + std::to_string(t.dropped) + " of " + std::to_string(t.keypoints) + " keypoints (" +
+                  std::to_string(pct) + " %) got no descriptor";
+  const Json& j = p.json();
+  if (j.contains("radius") && j.contains("min_neighbours")) {
+    std::ostringstream r;
+    r << j["radius"].get<double>();
+    w += ": most supports held fewer than min_neighbours = " + std::to_string(j["min_neighbours"].get<long long>()) +
+         " surface points within radius " + r.str() +
+         " m, small for the clouds' point spacing (or thinned by surface_voxel): try a larger radius";
+  } else {
+    w += " (no finite descriptor at their position): check the feature's support size against the clouds' point spacing";
+  }
+  return w;
 }
 
 StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& camera, const std::string& feature,

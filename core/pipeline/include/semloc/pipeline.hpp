@@ -27,6 +27,11 @@ struct StageTotals {
   double seconds = 0;
 };
 
+/// describe's one-line warning when more than half of the keypoints were
+/// dropped, with the likely cause (the support radius against the point
+/// spacing); empty otherwise. feature_params: the feature's resolved params.
+std::string describeDropWarning(const StageTotals& t, const Params& feature_params);
+
 /// detect: keypoints for every frame of `sequence`, written to `out`.
 StageTotals detectSequence(const Manifest& m, const std::string& sequence, const std::string& detector,
                            const Params& params, const Provenance& prov, const std::string& out,
