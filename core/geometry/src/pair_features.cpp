@@ -293,7 +293,9 @@ template <bool kSwap>
       const float A1 = std::fabs(a1), A2 = std::fabs(a2);
       // PCL swaps when acos(|a1|) > acos(|a2|): |a1| < |a2|, unless acos rounds both alike
       const bool sw = A1 < A2;
-      risky = int(sw) & int(A2 - A1 <= kTieMargin);
+      // acos of |a| > 1 (a normal not quite unit, parallel to the offset) is
+      // NaN and PCL's test false: those pairs too go the exact way
+      risky = (int(sw) & int(A2 - A1 <= kTieMargin)) | int(A1 > 1.f) | int(A2 > 1.f);
       ux = sw ? mx : nx;
       uy = sw ? my : ny;
       uz = sw ? mz : nz;

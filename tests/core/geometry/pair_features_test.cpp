@@ -243,6 +243,15 @@ TEST(PairFeatures, PairBinsEqualPclOnDegenerateAndEdgePairs) {
   pts.push_back({0.f, 0.f, 1.02f, 0.f, 0.f, -1.f});    // along the normal
   pts.push_back({0.02f, 0.f, 1.f, 0.6f, 0.f, -0.8f});  // mirrored tilts
   pts.push_back({0.04f, 0.f, 1.f, -0.6f, 0.f, -0.8f});
+  // neighbours along a (float-normalized, so not exactly unit) normal: |n.d| / |d| can exceed 1
+  for (int i = 0; i < 60; ++i) {
+    float n[3] = {u(rng), u(rng), u(rng)};
+    const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    for (auto& c : n) c /= l;
+    const float t = 0.001f + 0.02f * std::fabs(u(rng));
+    pts.push_back({0.f, 0.f, 1.f, n[0], n[1], n[2]});
+    pts.push_back({t * n[0], t * n[1], 1.f + t * n[2], n[0], n[1], n[2]});
+  }
   for (int i = 0; i < 200; ++i) {
     float n[3] = {u(rng), u(rng), u(rng)};
     const float l = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
