@@ -392,17 +392,18 @@ void pairKernel(const Neighbourhood& nb, std::size_t si, std::size_t begin, std:
   }
 }
 
-/// makeSurface's points, straight into structure-of-arrays form (in parallel).
-PointSoA surfaceSoA(const FeatureInput& in, double voxel) {
-  const std::vector<std::int64_t> idx = surfaceIndices(in.frame, in.normals, voxel);
-  const Cloud& c = *in.frame.cloud;
+}  // namespace
+
+PointSoA surfaceSoA(const FrameCloud& frame, const Normals& normals, double voxel) {
+  const std::vector<std::int64_t> idx = surfaceIndices(frame, normals, voxel);
+  const Cloud& c = *frame.cloud;
   PointSoA o;
   o.resize(idx.size());
   parallelBlocks(idx.size(), 1 << 14, [&](std::size_t a, std::size_t b) {
     for (std::size_t i = a; i < b; ++i) {
       const auto k = static_cast<std::size_t>(idx[i]);
       const auto& p = c[k];
-      const auto& q = in.normals[k];
+      const auto& q = normals[k];
       o.x[i] = p.x;
       o.y[i] = p.y;
       o.z[i] = p.z;
@@ -416,6 +417,8 @@ PointSoA surfaceSoA(const FeatureInput& in, double voxel) {
   });
   return o;
 }
+
+namespace {
 
 // PFHRGB's colour bin of the channel ratio c1 / c2, for every pair of bytes.
 std::vector<std::uint8_t> colourBins(int nr) {
@@ -446,7 +449,7 @@ struct Frame {
 
 Frame prepareFrame(const FeatureInput& in, double radius, double voxel) {
   Frame f;
-  f.soa = surfaceSoA(in, voxel);
+  f.soa = surfaceSoA(in.frame, in.normals, voxel);
   f.grid = std::make_unique<RadiusGrid>(f.soa.x.data(), f.soa.y.data(), f.soa.z.data(), f.soa.size(), radius);
   return f;
 }
@@ -525,28 +528,29 @@ void replayBins(const std::uint32_t (&cnt)[2][kDim], std::size_t n, ReplayTable&
 
 std::uint64_t exactPairCount() { return t_exact_pairs; }
 
-void pairBinsPfh(const PointSoA& soa, std::int32_t si, const std::int32_t* t, std::size_t m, int nr,
-                 std::uint8_t* b1, std::uint8_t* b2, std::uint8_t* b3, std::uint8_t* state) {
+namespace {
+template <bool kSwap, bool kFloatBins>
+void pairBins(const PointSoA& soa, std::int32_t si, const std::int32_t* t, std::size_t m, int nr, std::uint8_t* b1,
+              std::uint8_t* b2, std::uint8_t* b3, std::uint8_t* state) {
   Neighbourhood nb;
   std::vector<std::int32_t> ids(t, t + m);
-  ids.push_back(si);
+  ids.push_back(si);  // the source, after the targets
   nb.gather(soa, ids.data(), ids.size());
   for (std::size_t a = 0; a < m; a += kBlock) {
     const std::size_t e = std::min(m, a + kBlock);
-    pairKernel<true, false>(nb, m, a, e, nr, b1 + a, b2 + a, b3 + a, state + a);
+    pairKernel<kSwap, kFloatBins>(nb, m, a, e, nr, b1 + a, b2 + a, b3 + a, state + a);
   }
+}
+}  // namespace
+
+void pairBinsPfh(const PointSoA& soa, std::int32_t si, const std::int32_t* t, std::size_t m, int nr,
+                 std::uint8_t* b1, std::uint8_t* b2, std::uint8_t* b3, std::uint8_t* state) {
+  pairBins<true, false>(soa, si, t, m, nr, b1, b2, b3, state);
 }
 
 void pairBinsRgb(const PointSoA& soa, std::int32_t si, const std::int32_t* t, std::size_t m, int nr,
                  std::uint8_t* b1, std::uint8_t* b2, std::uint8_t* b3, std::uint8_t* state) {
-  Neighbourhood nb;
-  std::vector<std::int32_t> ids(t, t + m);
-  ids.push_back(si);
-  nb.gather(soa, ids.data(), ids.size());
-  for (std::size_t a = 0; a < m; a += kBlock) {
-    const std::size_t e = std::min(m, a + kBlock);
-    pairKernel<false, true>(nb, m, a, e, nr, b1 + a, b2 + a, b3 + a, state + a);
-  }
+  pairBins<false, true>(soa, si, t, m, nr, b1, b2, b3, state);
 }
 
 // ------------------------------------------------------------------ FPFH

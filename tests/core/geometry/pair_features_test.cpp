@@ -59,19 +59,6 @@ KeypointList everyNth(const KeypointList& k, std::size_t step) {
   return o;
 }
 
-PointSoA soaOf(const Surface& s) {
-  PointSoA o;
-  o.resize(s.cloud->size());
-  for (std::size_t i = 0; i < s.cloud->size(); ++i) {
-    const auto& p = (*s.cloud)[i];
-    const auto& n = (*s.normals)[i];
-    o.x[i] = p.x, o.y[i] = p.y, o.z[i] = p.z;
-    o.nx[i] = n.normal_x, o.ny[i] = n.normal_y, o.nz[i] = n.normal_z;
-    o.r[i] = p.r, o.g[i] = p.g, o.b[i] = p.b;
-  }
-  return o;
-}
-
 // ---------------------------------------------------------------- replaySum
 
 float naiveSum(float c, std::uint64_t k) {
@@ -122,7 +109,8 @@ TEST(PairFeatures, ReplaySumEqualsTheLoopBitForBit) {
 TEST(PairFeatures, GridSearchEqualsFlannSortedSearch) {
   const auto& d = data();
   const Surface s = makeSurface(d.frame, *d.normals, 0.0);
-  const PointSoA soa = soaOf(s);
+  const PointSoA soa = surfaceSoA(d.frame, *d.normals, 0.0);
+  ASSERT_EQ(soa.size(), s.cloud->size());
   for (double radius : {0.05, 0.013}) {
     RadiusGrid grid(soa.x.data(), soa.y.data(), soa.z.data(), soa.size(), radius);
     pcl::Indices nn;
@@ -208,7 +196,8 @@ Mismatch comparePairs(const PointSoA& soa, const std::vector<std::int32_t>& sour
 TEST(PairFeatures, PairBinsEqualPclOnRealNeighbourhoods) {
   const auto& d = data();
   const Surface s = makeSurface(d.frame, *d.normals, 0.0);
-  const PointSoA soa = soaOf(s);
+  const PointSoA soa = surfaceSoA(d.frame, *d.normals, 0.0);
+  ASSERT_EQ(soa.size(), s.cloud->size());
   RadiusGrid grid(soa.x.data(), soa.y.data(), soa.z.data(), soa.size(), 0.05);
   std::vector<std::int32_t> sources;
   std::vector<std::vector<std::int32_t>> targets;

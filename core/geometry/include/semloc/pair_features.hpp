@@ -38,6 +38,10 @@ struct PointSoA {
   void resize(std::size_t n);
 };
 
+/// makeSurface's points (the same ones, in the same order), straight into
+/// structure-of-arrays form, in parallel.
+PointSoA surfaceSoA(const FrameCloud& frame, const Normals& normals, double voxel);
+
 /// Exact radius search over points (FLANN's arithmetic and order, see above).
 /// Points are bucketed by (x, y) columns of edge ~radius, sorted by z inside a
 /// column; a query scans the 3 x 3 columns around it within the z slab.
