@@ -3,17 +3,29 @@
 #include <hdf5.h>
 #include <zlib.h>
 
+#include <sys/mman.h>
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <atomic>
+#include <mutex>
 #include <numeric>
 
 #include "semloc/error.hpp"
+#include "semloc/hash.hpp"
 #include "semloc/parallel.hpp"
 
 namespace semloc {
+
+constexpr std::size_t kChunkBytes = 512 * 1024;  // uncompressed bytes per chunk (target)
+constexpr int kDeflateLevel = 4;
+// Attributes stay in their object header (checksummed), never in the
+// "dense" fractal-heap storage HDF5 switches to beyond 8 by default.
+constexpr unsigned kMaxCompactAttributes = 1000;
 
 namespace {
 
@@ -21,6 +33,71 @@ struct QuietHdf5 {
   QuietHdf5() { H5::Exception::dontPrint(); }
 };
 const QuietHdf5 quiet_hdf5;
+
+/// Point a file's descriptor at an anonymous in-memory file, so that what
+/// HDF5 still writes to a file being discarded (after a failed write: a full
+/// disk) goes nowhere and cannot fail. A close that fails leaves HDF5's file
+/// table in a state its exit handler crashes on (a segfault after the error
+/// message), and a failed write is retried by every later flush and close.
+void discardWrites(hid_t fid) {
+  void* handle = nullptr;
+  if (H5Fget_vfd_handle(fid, H5P_DEFAULT, &handle) < 0 || handle == nullptr) return;
+  const int fd = *static_cast<int*>(handle);
+  const int mem = memfd_create("semloc-discarded", 0);
+  if (mem < 0) return;
+  dup2(mem, fd);
+  ::close(mem);
+}
+
+// The files being written: on the first failed write (HDF5's error stack
+// holds a write error) every one of them is discarded at once, before the
+// error unwinds through dataset destructors whose closes would write again.
+std::mutex g_writers_mutex;
+std::vector<hid_t> g_writers;
+std::atomic<bool> g_write_failed{false};
+
+herr_t onHdf5Error(hid_t stack, void*) {
+  bool write_failed = false;
+  H5Ewalk2(
+      stack, H5E_WALK_DOWNWARD,
+      [](unsigned, const H5E_error2_t* e, void* data) -> herr_t {
+        if (e->min_num == H5E_WRITEERROR || e->min_num == H5E_CANTFLUSH || e->min_num == H5E_OVERFLOW)
+          *static_cast<bool*>(data) = true;
+        return 0;
+      },
+      &write_failed);
+  if (write_failed) {
+    g_write_failed = true;
+    std::lock_guard lock(g_writers_mutex);
+    for (hid_t fid : g_writers) discardWrites(fid);
+    g_writers.clear();
+  }
+  return 0;  // and nothing printed: semloc's own message names the file
+}
+
+// The thread-safe HDF5 keeps one error stack per thread, each printing by
+// default: every thread that calls HDF5 installs semloc's handler first.
+void quietHdf5Thread() {
+  thread_local bool quiet = false;
+  if (!quiet) {
+    H5Eset_auto2(H5E_DEFAULT, onHdf5Error, nullptr);
+    quiet = true;
+  }
+}
+
+void addWriter(hid_t fid) {
+  std::lock_guard lock(g_writers_mutex);
+  g_writers.push_back(fid);
+}
+
+/// False when the file was already discarded after a failed write.
+bool removeWriter(hid_t fid) {
+  std::lock_guard lock(g_writers_mutex);
+  auto it = std::find(g_writers.begin(), g_writers.end(), fid);
+  if (it == g_writers.end()) return false;
+  g_writers.erase(it);
+  return true;
+}
 
 template <class T> const H5::PredType& memType();
 template <> const H5::PredType& memType<float>() { return H5::PredType::NATIVE_FLOAT; }
@@ -37,6 +114,58 @@ template <> const H5::PredType& fileType<std::int32_t>() { return H5::PredType::
 template <> const H5::PredType& fileType<std::int64_t>() { return H5::PredType::STD_I64LE; }
 template <> const H5::PredType& fileType<std::uint32_t>() { return H5::PredType::STD_U32LE; }
 template <> const H5::PredType& fileType<std::uint64_t>() { return H5::PredType::STD_U64LE; }
+
+// Variable-length strings live in HDF5's global heap, the one structure of
+// the file format without a checksum: each string dataset carries the XXH3
+// of its strings (each prefixed by its length) as attribute "xxh3", checked on read.
+std::string stringsDigest(const std::vector<std::string>& v) {
+  std::string all;
+  for (const auto& s : v) {
+    const std::uint64_t n = s.size();
+    all.append(reinterpret_cast<const char*>(&n), sizeof n);
+    all += s;
+  }
+  return hashBytes(all.data(), all.size());
+}
+
+void writeDigest(H5::DataSet& ds, const std::vector<std::string>& v) {
+  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+  t.setCset(H5T_CSET_UTF8);
+  H5::Attribute a = ds.createAttribute("xxh3", t, H5::DataSpace(H5S_SCALAR));
+  const std::string d = stringsDigest(v);
+  const char* p = d.c_str();
+  a.write(t, &p);
+}
+
+/// True when the digest matches (or the dataset has none: files of before).
+bool digestMatches(const H5::DataSet& ds, const std::vector<std::string>& v) {
+  if (!ds.attrExists("xxh3")) return true;
+  H5::Attribute a = ds.openAttribute("xxh3");
+  std::string d;
+  a.read(a.getStrType(), d);
+  return d == stringsDigest(v);
+}
+
+constexpr const char* kStringsDamaged = "damaged data (checksum mismatch of its strings)";
+
+/// A fixed-length UTF-8 string type of n bytes (at least 1), NUL-padded.
+H5::StrType fixedString(std::size_t n) {
+  H5::StrType t(H5::PredType::C_S1, std::max<std::size_t>(1, n));
+  t.setCset(H5T_CSET_UTF8);
+  t.setStrpad(H5T_STR_NULLPAD);
+  return t;
+}
+
+/// The strings of a fixed-length string buffer: each up to its first NUL.
+std::vector<std::string> splitFixed(const std::vector<char>& buf, std::size_t size, std::size_t n) {
+  std::vector<std::string> v;
+  v.reserve(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const char* b = buf.data() + i * size;
+    v.emplace_back(b, strnlen(b, size));
+  }
+  return v;
+}
 
 H5::StrType vlenString() {
   H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
@@ -74,6 +203,7 @@ void H5Group::fail(const std::string& name, const std::string& what) const {
 H5Group H5Group::group(const std::string& name) {
   hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
   H5Pset_obj_track_times(gcpl, false);
+  H5Pset_attr_phase_change(gcpl, kMaxCompactAttributes, 0);
   hid_t id = H5Gcreate2(g_.getId(), name.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
   H5Pclose(gcpl);
   if (id < 0) fail(name, "cannot create group");
@@ -118,6 +248,7 @@ void writeVec(H5Group& self, const std::string& name, const std::vector<T>& v, s
 template <class T>
 void readVec(const H5::Group& g, const H5Group& self, const std::string& name, std::vector<T>& v,
              std::vector<hsize_t>* dims_out) {
+  quietHdf5Thread();
   if (!self.has(name)) self.fail(name, "missing dataset");
   try {
     H5::DataSet ds = g.openDataSet(name);
@@ -156,28 +287,30 @@ SEMLOC_H5_VEC(std::uint64_t)
 #undef SEMLOC_H5_VEC
 
 void H5Group::write(const std::string& name, const std::vector<std::string>& v) {
-  std::vector<const char*> ptrs;
-  ptrs.reserve(v.size());
-  for (const auto& s : v) ptrs.push_back(s.c_str());
+  quietHdf5Thread();
+  std::size_t width = 1;
+  for (const auto& x : v) width = std::max(width, x.size());
+  std::vector<char> buf(v.size() * width, '\0');
+  for (std::size_t i = 0; i < v.size(); ++i) std::memcpy(buf.data() + i * width, v[i].data(), v[i].size());
   try {
-    auto t = vlenString();
-    H5::DataSet ds = g_.createDataSet(name, t, simpleSpace({v.size()}), datasetProps());
-    if (!v.empty()) ds.write(ptrs.data(), t);
+    // fixed-length strings in checksummed chunks (Fletcher32), plus an XXH3
+    // digest attribute: nothing of them lives in the unchecked global heap
+    auto t = fixedString(width);
+    H5::DSetCreatPropList p = datasetProps();
+    const hsize_t dims[1] = {v.size()}, maxdims[1] = {H5S_UNLIMITED};
+    const hsize_t chunk[1] = {std::max<hsize_t>(1, chunkRows(width, v.size()))};
+    p.setChunk(1, chunk);
+    p.setDeflate(kDeflateLevel);
+    p.setFletcher32();
+    H5::DataSet ds = g_.createDataSet(name, t, H5::DataSpace(1, dims, maxdims), p);
+    if (!v.empty()) ds.write(buf.data(), t);
+    writeDigest(ds, v);
   } catch (const H5::Exception& e) {
-    fail(name, "cannot write strings (" + e.getDetailMsg() + ")");
+    fail(name, "cannot write strings (disk full? " + e.getDetailMsg() + ")");
   }
 }
 
-void H5Group::writeString(const std::string& name, const std::string& s) {
-  try {
-    auto t = vlenString();
-    H5::DataSet ds = g_.createDataSet(name, t, H5::DataSpace(H5S_SCALAR), datasetProps());
-    const char* p = s.c_str();
-    ds.write(&p, t);
-  } catch (const H5::Exception& e) {
-    fail(name, "cannot write string (" + e.getDetailMsg() + ")");
-  }
-}
+void H5Group::writeString(const std::string& name, const std::string& s) { write(name, std::vector<std::string>{s}); }
 
 void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
   if (!has(name)) fail(name, "missing dataset");
@@ -188,13 +321,25 @@ void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
     if (sp.getSimpleExtentNdims() != 1) fail(name, "expected a 1-D string array");
     hsize_t n = 0;
     sp.getSimpleExtentDims(&n);
+    if (!ds.getStrType().isVariableStr()) {
+      const std::size_t width = ds.getStrType().getSize();
+      if (width == 0 || (n > 0 && width > (std::size_t{1} << 40) / n)) fail(name, "damaged string type");
+      std::vector<char> buf(n * width);
+      auto t = fixedString(width);
+      if (n > 0) ds.read(buf.data(), t);
+      v = splitFixed(buf, width, n);
+      if (!digestMatches(ds, v)) fail(name, kStringsDamaged);
+      return;
+    }
     auto t = vlenString();
     std::vector<char*> ptrs(n, nullptr);
     v.clear();
-    if (n == 0) return;
-    ds.read(ptrs.data(), t);
-    for (char* p : ptrs) v.emplace_back(p ? p : "");
-    H5Dvlen_reclaim(t.getId(), sp.getId(), H5P_DEFAULT, ptrs.data());
+    if (n > 0) {
+      ds.read(ptrs.data(), t);
+      for (char* p : ptrs) v.emplace_back(p ? p : "");
+      H5Dvlen_reclaim(t.getId(), sp.getId(), H5P_DEFAULT, ptrs.data());
+    }
+    if (!digestMatches(ds, v)) fail(name, kStringsDamaged);
   } catch (const H5::Exception& e) {
     fail(name, "cannot read strings (" + e.getDetailMsg() + ")");
   }
@@ -202,11 +347,18 @@ void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
 
 std::string H5Group::readString(const std::string& name) const {
   if (!has(name)) fail(name, "missing dataset");
+  if (dims(name).size() == 1) {  // a one-string array (older files: a scalar variable-length string)
+    std::vector<std::string> v;
+    read(name, v);
+    if (v.size() != 1) fail(name, "expected one string");
+    return v[0];
+  }
   try {
     H5::DataSet ds = g_.openDataSet(name);
     if (ds.getTypeClass() != H5T_STRING) fail(name, "expected a string");
     std::string out;
     ds.read(out, ds.getStrType());
+    if (!digestMatches(ds, {out})) fail(name, kStringsDamaged);
     return out;
   } catch (const H5::Exception& e) {
     fail(name, "cannot read string (" + e.getDetailMsg() + ")");
@@ -215,10 +367,14 @@ std::string H5Group::readString(const std::string& name) const {
 
 std::vector<hsize_t> H5Group::dims(const std::string& name) const {
   if (!has(name)) fail(name, "missing dataset");
-  H5::DataSpace sp = g_.openDataSet(name).getSpace();
-  std::vector<hsize_t> d(sp.getSimpleExtentNdims());
-  sp.getSimpleExtentDims(d.data());
-  return d;
+  try {
+    H5::DataSpace sp = g_.openDataSet(name).getSpace();
+    std::vector<hsize_t> d(sp.getSimpleExtentNdims());
+    sp.getSimpleExtentDims(d.data());
+    return d;
+  } catch (const H5::Exception& e) {
+    fail(name, "damaged metadata (" + e.getDetailMsg() + ")");
+  }
 }
 
 namespace {
@@ -226,6 +382,7 @@ namespace {
 template <class T>
 void readRowsImpl(const H5::Group& g, const H5Group& self, const std::string& name, hsize_t begin, hsize_t end,
                   std::vector<T>& v) {
+  quietHdf5Thread();
   if (!self.has(name)) self.fail(name, "missing dataset");
   try {
     H5::DataSet ds = g.openDataSet(name);
@@ -279,8 +436,6 @@ const H5::PredType& fileOf(H5Elem e) {
   return fileType<float>();
 }
 
-constexpr std::size_t kChunkBytes = 512 * 1024;  // uncompressed bytes per chunk (target)
-constexpr int kDeflateLevel = 4;
 
 // HDF5's filters, as its library applies them on write (H5Zshuffle.c,
 // H5Zdeflate.c, H5Zfletcher32.c + H5checksum.c), for H5Dwrite_chunk.
@@ -353,7 +508,8 @@ hsize_t chunkRows(std::size_t row_bytes, hsize_t rows_hint) {
 
 H5RowWriter::H5RowWriter(H5Group& g, const std::string& name, H5Elem elem, std::vector<hsize_t> row_shape,
                          hsize_t rows_hint)
-    : g_(&g), name_(name), mem_(memOf(elem)), row_shape_(std::move(row_shape)) {
+    : file_(g.file()), where_(g.child(name)), name_(name), mem_(memOf(elem)), row_shape_(std::move(row_shape)) {
+  quietHdf5Thread();
   for (auto d : row_shape_) row_elems_ *= d;
   if (row_elems_ == 0) fail("internal: a row must hold at least one element");
   elem_size_ = mem_.getSize();
@@ -381,7 +537,7 @@ H5RowWriter::H5RowWriter(H5Group& g, const std::string& name, H5Elem elem, std::
 
 H5RowWriter::~H5RowWriter() = default;
 
-void H5RowWriter::fail(const std::string& what) const { g_->fail(name_, what); }
+void H5RowWriter::fail(const std::string& what) const { semloc::fail(file_, where_ + ": " + what); }
 
 void H5RowWriter::append(const void* data, std::size_t rows) {
   if (finished_) fail("internal: append after finish");
@@ -416,6 +572,7 @@ void H5RowWriter::flushBatch() {
   if (nrows == 0) return;
   const std::size_t chunk_bytes = chunk_ * row_elems_ * elem_size_;
   const std::size_t nchunks = (nrows + chunk_ - 1) / chunk_;
+  quietHdf5Thread();
   try {
     if constexpr (std::endian::native != std::endian::little) {
       writeFiltered(nrows);  // the file types are little-endian: let HDF5 convert
@@ -448,6 +605,7 @@ void H5RowWriter::flushBatch() {
 
 void H5RowWriter::finish() {
   if (finished_) return;
+  quietHdf5Thread();
   flushBatch();
   finished_ = true;
   try {
@@ -461,9 +619,13 @@ void H5RowWriter::finish() {
 
 void H5Group::attr(const std::string& name, const std::string& v) {
   try {
-    auto t = vlenString();
+    // fixed-length: stored in the object header, under its checksum (a
+    // variable-length value would live in the unchecked global heap)
+    auto t = fixedString(v.size());
     H5::Attribute a = g_.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
-    a.write(t, v);
+    std::string padded = v;
+    padded.resize(t.getSize(), '\0');
+    a.write(t, padded.data());
   } catch (const H5::Exception& e) {
     fail("@" + name, "cannot write attribute (" + e.getDetailMsg() + ")");
   }
@@ -487,16 +649,33 @@ void H5Group::attr(const std::string& name, double v) {
   }
 }
 
-bool H5Group::hasAttr(const std::string& name) const { return g_.attrExists(name); }
+bool H5Group::hasAttr(const std::string& name) const {
+  quietHdf5Thread();
+  const htri_t e = H5Aexists(g_.getId(), name.c_str());
+  if (e < 0) fail("@" + name, "damaged metadata (cannot look up the attribute)");
+  return e > 0;
+}
 
 std::string H5Group::attrString(const std::string& name) const {
   if (!hasAttr(name)) fail("@" + name, "missing attribute");
   try {
     H5::Attribute a = g_.openAttribute(name);
     if (a.getTypeClass() != H5T_STRING) fail("@" + name, "expected a string attribute");
-    std::string out;
-    a.read(a.getStrType(), out);
-    return out;
+    H5::StrType t = a.getStrType();
+    if (t.isVariableStr()) {  // files of before: read through the C API, a NULL string is damage
+      char* p = nullptr;
+      auto mt = vlenString();
+      if (H5Aread(a.getId(), mt.getId(), &p) < 0 || p == nullptr) fail("@" + name, "damaged string attribute");
+      std::string out(p);
+      H5free_memory(p);
+      return out;
+    }
+    const std::size_t width = t.getSize();
+    if (width == 0 || width > (std::size_t{1} << 30)) fail("@" + name, "damaged string attribute");
+    std::vector<char> buf(width);
+    auto ft = fixedString(width);
+    if (H5Aread(a.getId(), ft.getId(), buf.data()) < 0) fail("@" + name, "damaged string attribute");
+    return std::string(buf.data(), strnlen(buf.data(), width));
   } catch (const H5::Exception& e) {
     fail("@" + name, "cannot read attribute (" + e.getDetailMsg() + ")");
   }
@@ -532,20 +711,34 @@ double H5Group::attrDouble(const std::string& name) const {
 // ------------------------------------------------------------------ files
 
 H5Writer::H5Writer(std::string path) : path_(std::move(path)) {
+  quietHdf5Thread();
   tmp_ = tempPathFor(path_);
   hid_t fcpl = H5Pcreate(H5P_FILE_CREATE);
   H5Pset_obj_track_times(fcpl, false);
-  fid_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, fcpl, H5P_DEFAULT);
+  H5Pset_attr_phase_change(fcpl, kMaxCompactAttributes, 0);
+  // The HDF5 1.10 file format, pinned: every metadata structure (superblock,
+  // object headers, chunk indexes) carries a checksum, so a damaged byte
+  // anywhere is an error on read, and the bytes do not depend on the library's
+  // version. Readable by HDF5 >= 1.10 (h5py, HDFView 3).
+  hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
+  H5Pset_libver_bounds(fapl, H5F_LIBVER_V110, H5F_LIBVER_V110);
+  fid_ = H5Fcreate(tmp_.c_str(), H5F_ACC_TRUNC, fcpl, fapl);
+  H5Pclose(fapl);
   H5Pclose(fcpl);
   if (fid_ < 0) {
     std::remove(tmp_.c_str());
+    releaseTemp(tmp_);
     semloc::fail(path_, "cannot create (folder not writable or disk full?)");
   }
+  addWriter(fid_);
   hid_t gid = H5Gopen2(fid_, "/", H5P_DEFAULT);
   if (gid < 0) {
+    removeWriter(fid_);
+    discardWrites(fid_);
     H5Fclose(fid_);
     fid_ = -1;
     std::remove(tmp_.c_str());
+    releaseTemp(tmp_);
     semloc::fail(path_, "cannot open the root group of a new file");
   }
   H5::Group g(gid);
@@ -555,19 +748,29 @@ H5Writer::H5Writer(std::string path) : path_(std::move(path)) {
 
 H5Writer::~H5Writer() {
   if (committed_) return;
+  quietHdf5Thread();
   root_.reset();
-  if (fid_ >= 0) H5Fclose(fid_);  // errors ignored: the file is discarded
-  fid_ = -1;
   std::remove(tmp_.c_str());
+  if (fid_ >= 0) {
+    if (removeWriter(fid_)) discardWrites(fid_);  // discarded: its close must not touch the disk
+    H5Fclose(fid_);
+  }
+  fid_ = -1;
+  releaseTemp(tmp_);
 }
 
 void H5Writer::commit() {
+  quietHdf5Thread();
   root_.reset();
-  const bool flushed = H5Fflush(fid_, H5F_SCOPE_GLOBAL) >= 0;
+  bool flushed = H5Fflush(fid_, H5F_SCOPE_GLOBAL) >= 0;
+  // a write that failed earlier, caught and ignored somewhere, discarded the file
+  if (!removeWriter(fid_)) flushed = false;
+  if (!flushed) discardWrites(fid_);
   const bool closed = H5Fclose(fid_) >= 0;
   fid_ = -1;  // never closed twice, even when closing failed
   if (!flushed || !closed) {
     std::remove(tmp_.c_str());
+    releaseTemp(tmp_);
     semloc::fail(path_, "cannot finish writing (disk full?)");
   }
   commitTemp(tmp_, path_);
@@ -575,8 +778,9 @@ void H5Writer::commit() {
 }
 
 H5Reader::H5Reader(std::string path) : path_(std::move(path)) {
+  quietHdf5Thread();
   if (!std::filesystem::exists(path_)) semloc::fail(path_, "no such file");
-  if (H5Fis_hdf5(path_.c_str()) <= 0) semloc::fail(path_, "not an HDF5 file");
+  if (H5Fis_hdf5(path_.c_str()) <= 0) semloc::fail(path_, "not an HDF5 file (or its first bytes are damaged)");
   try {
     // frame-range reads touch each chunk once; an 8 MiB chunk cache keeps the
     // chunk shared by two consecutive ranges decoded once
@@ -585,8 +789,12 @@ H5Reader::H5Reader(std::string path) : path_(std::move(path)) {
     file_ = std::make_unique<H5::H5File>(path_, H5F_ACC_RDONLY, H5::FileCreatPropList::DEFAULT, fapl);
     root_ = std::make_unique<H5Group>(file_->openGroup("/"), path_, "/");
   } catch (const H5::Exception& e) {
-    semloc::fail(path_, "cannot open: truncated or damaged HDF5 file (" + e.getDetailMsg() + ")");
+    std::error_code ec;
+    semloc::fail(path_, "truncated or damaged HDF5 file (" + std::to_string(std::filesystem::file_size(path_, ec)) +
+                            " bytes): HDF5 cannot open it; remove it and rerun the stage that wrote it");
   }
 }
+
+bool hdf5WriteFailed() { return g_write_failed.load(); }
 
 }  // namespace semloc

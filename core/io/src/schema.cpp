@@ -30,8 +30,8 @@ Provenance readProvenance(const H5Group& root, const char* expected_kind) {
   if (kind != expected_kind)
     semloc::fail(root.file(), "is a '" + kind + "' artifact, expected '" + expected_kind + "'");
   auto version = root.attrInt(schema::kSchema);
-  if (version != schema::kSchemaVersion)
-    semloc::fail(root.file(), "schema version " + std::to_string(version) + ", this semloc reads " +
+  if (version != schema::kSchemaVersion && version != 2)  // 2: the same, strings variable-length
+    semloc::fail(root.file(), "schema version " + std::to_string(version) + ", this semloc reads 2 and " +
                                   std::to_string(schema::kSchemaVersion));
   Provenance p;
   p.stage = root.attrString(schema::kStage);
@@ -210,6 +210,7 @@ DescriptorWriter::DescriptorWriter(const std::string& path, const DescriptorHead
   writeHeader(root, h);
   root.attr("detector", h.detector);
   root.attr("feature", h.feature);
+  if (!h.recipe.empty()) root.attr("recipe", h.recipe);
   root.attr("dim", static_cast<std::int64_t>(h.dim));
   auto g = root.group("descriptors");
   values_ = std::make_unique<H5RowWriter>(g, "values", H5Elem::F32, std::vector<hsize_t>{dim_});
@@ -248,6 +249,7 @@ DescriptorReader::DescriptorReader(const std::string& path) : r_(std::make_uniqu
   readHeader(root, h_);
   h_.detector = root.attrString("detector");
   h_.feature = root.attrString("feature");
+  h_.recipe = root.hasAttr("recipe") ? root.attrString("recipe") : "";
   auto dim = root.attrInt("dim");
   if (dim <= 0) root.fail("@dim", "must be positive");
   h_.dim = static_cast<std::uint32_t>(dim);
@@ -309,6 +311,7 @@ void writeDictionary(const std::string& path, const Dictionary& d) {
   writeProvenance(root, schema::kDictionary, d.prov);
   root.attr("detector", d.detector);
   root.attr("feature", d.feature);
+  if (!d.recipe.empty()) root.attr("recipe", d.recipe);
   root.attr("k", static_cast<std::int64_t>(d.k));
   root.attr("dim", static_cast<std::int64_t>(d.dim));
   root.attr("seed", static_cast<std::int64_t>(d.seed));
@@ -327,6 +330,7 @@ Dictionary readDictionary(const std::string& path) {
   d.prov = readProvenance(root, schema::kDictionary);
   d.detector = root.attrString("detector");
   d.feature = root.attrString("feature");
+  d.recipe = root.hasAttr("recipe") ? root.attrString("recipe") : "";
   d.k = static_cast<std::uint32_t>(root.attrInt("k"));
   d.dim = static_cast<std::uint32_t>(root.attrInt("dim"));
   d.seed = static_cast<std::uint64_t>(root.attrInt("seed"));

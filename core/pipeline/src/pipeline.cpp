@@ -131,6 +131,12 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
   h.detector = kr.header().detector;
   h.feature = feature;
   h.dim = static_cast<std::uint32_t>(dim);
+  h.recipe = Json{{"detector", h.detector},
+                  {"detector_params", kr.header().prov.params.value("detector_params", Json::object())},
+                  {"feature", feature},
+                  {"feature_params", params.json()},
+                  {"normal_params", normal_params.json()}}
+                 .dump();
   const std::size_t n = kr.frames(), w = inFlight(so);
   DescriptorWriter writer(out, h);
   struct Slot {
@@ -219,7 +225,7 @@ Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOpti
   const auto& h = r.header();
   const std::uint64_t total = h.total();
   if (total < o.k)
-    fail(descriptors_path, "holds " + std::to_string(total) + " descriptors, fewer than k = " + std::to_string(o.k));
+    throw DataGap(descriptors_path, std::to_string(total) + " descriptors < K = " + std::to_string(o.k));
   const std::uint64_t want = (o.max_samples > 0 && total > o.max_samples) ? o.max_samples : total;
   // Stream the file in blocks of rows, keeping the rows the sampler picks.
   SelectionSampler sampler(total, want, o.seed);
@@ -241,6 +247,7 @@ Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOpti
   dict.prov = prov;
   dict.detector = h.detector;
   dict.feature = h.feature;
+  dict.recipe = h.recipe;
   dict.dim = h.dim;
   dict.k = o.k;
   dict.seed = o.seed;
@@ -274,6 +281,17 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
   if (d.dim != dict.dim || d.feature != dict.feature)
     fail(descriptors_path, "holds " + d.feature + " descriptors of dimension " + std::to_string(d.dim) +
                                " but the dictionary is of " + dict.feature + ", dimension " + std::to_string(dict.dim));
+  if (!d.recipe.empty() && !dict.recipe.empty() && d.recipe != dict.recipe) {
+    // name what differs: the detector, a parameter...
+    const Json a = Json::parse(d.recipe), b = Json::parse(dict.recipe);
+    std::string diff;
+    for (const auto& [key, value] : a.items())
+      if (!b.contains(key) || b.at(key) != value)
+        diff += (diff.empty() ? "" : "; ") + key + " " + value.dump() + " here, " +
+                (b.contains(key) ? b.at(key).dump() : std::string("none")) + " for the dictionary";
+    fail(descriptors_path, "made differently from the descriptors the dictionary was trained on (" + diff +
+                               "): describe both sequences with the same detector and parameters");
+  }
   HistogramSet h;
   static_cast<SequenceHeader&>(h) = d;
   h.prov = prov;

@@ -21,6 +21,7 @@
 // "probability" (libsvm's pairwise-coupling estimates; libsvm's internal
 // 5-fold CV for them uses rand(), seeded with srand(seed) before training).
 #include <libsvm/svm.h>
+#include <sys/mman.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -77,19 +78,22 @@ std::vector<double> parseGrid(const std::string& text, const std::string& name) 
 }
 
 /// A file in the temp folder, removed on destruction.
+// libsvm saves and loads models by file name only: an anonymous in-memory
+// file, named through /proc, never touches a disk (nor a full /tmp).
 class TempFile {
  public:
   TempFile() {
-    std::string pattern = (std::filesystem::temp_directory_path() / "semloc-svm-XXXXXX").string();
-    int fd = ::mkstemp(pattern.data());
-    if (fd < 0) throw Error("svm: cannot create a temporary file in " + pattern);
-    ::close(fd);
-    path_ = pattern;
+    fd_ = ::memfd_create("semloc-svm-model", 0);
+    if (fd_ < 0) throw Error("classifier svm: cannot create an in-memory file for libsvm's model");
+    path_ = "/proc/self/fd/" + std::to_string(fd_);
   }
-  ~TempFile() { std::remove(path_.c_str()); }
+  ~TempFile() { ::close(fd_); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
   const std::string& path() const { return path_; }
 
  private:
+  int fd_ = -1;
   std::string path_;
 };
 
@@ -275,7 +279,7 @@ class Svm final : public Classifier {
         m->SV[s][0].value = static_cast<double>(s + 1);
       }
       TempFile tmp;
-      if (svm_save_model(tmp.path().c_str(), m.get()) != 0) throw Error(tmp.path() + ": libsvm cannot save its model");
+      if (svm_save_model(tmp.path().c_str(), m.get()) != 0) throw Error("classifier svm: libsvm cannot save its model (out of memory or over the file size limit?)");
       text = readAll(tmp.path());
     }
     std::vector<std::size_t> rows(sv_index.begin(), sv_index.end());
@@ -412,7 +416,7 @@ class Svm final : public Classifier {
     }
     int present = 0;
     for (int s : seen) present += s;
-    if (present < 2) throw Error("classifier svm: the training rows hold only one class; need at least 2");
+    if (present < 2) throw DataGap("classifier svm", "the training rows hold only one class; need at least 2");
     checkValues(x);
   }
 
@@ -422,7 +426,7 @@ class Svm final : public Classifier {
     {
       std::ofstream out(tmp.path(), std::ios::binary);
       out << text;
-      if (!out) throw Error(tmp.path() + ": cannot write libsvm model");
+      if (!out) throw Error("classifier svm: cannot write libsvm's model to an in-memory file");
     }
     ModelPtr m(svm_load_model(tmp.path().c_str()));
     if (!m) throw Error("libsvm cannot parse the model text");

@@ -120,8 +120,7 @@ class H5RowWriter {
   [[noreturn]] void fail(const std::string& what) const;
   void flushBatch();
   void writeFiltered(hsize_t nrows);  // through HDF5's pipeline (big-endian hosts)
-  const H5Group* g_;
-  std::string name_;
+  std::string file_, where_, name_;  // the file and the dataset's path, for messages
   H5::DataSet ds_;
   H5::PredType mem_;
   std::vector<hsize_t> row_shape_;
@@ -149,6 +148,11 @@ class H5Writer {
   std::unique_ptr<H5Group> root_;
   bool committed_ = false;
 };
+
+/// True once a write to an HDF5 file failed in this process (a full disk, a
+/// file size limit). HDF5's exit handler may then crash closing that file
+/// again: a stage that saw it ends with _Exit after its message (StageCli).
+bool hdf5WriteFailed();
 
 class H5Reader {
  public:

@@ -40,7 +40,9 @@
 namespace semloc {
 namespace schema {
 
-inline constexpr std::int64_t kSchemaVersion = 2;  // 2: chunked + filtered datasets
+// 2: chunked + filtered datasets; 3: HDF5 1.10 file format (checksummed
+// metadata), fixed-length strings in checksummed chunks and attributes
+inline constexpr std::int64_t kSchemaVersion = 3;
 
 // root attributes
 inline constexpr const char* kArtifact = "semloc_artifact";
@@ -121,6 +123,11 @@ struct KeypointSet : SequenceHeader {
 /// A descriptors artifact without its values: what a streaming reader holds.
 struct DescriptorHeader : SequenceHeader {
   std::string detector, feature;
+  /// How the descriptors were made: JSON {detector, detector_params, feature,
+  /// feature_params, normal_params} (attribute "recipe"; "" in older files).
+  /// A dictionary keeps its training descriptors' recipe, and encode refuses
+  /// descriptors made another way.
+  std::string recipe;
   std::uint32_t dim = 0;
   std::vector<std::uint64_t> offsets;   // N+1
   std::vector<std::uint64_t> keypoints; // N: keypoints the frame had
@@ -137,6 +144,7 @@ struct DescriptorSet : DescriptorHeader {
 struct Dictionary {
   Provenance prov;
   std::string detector, feature;
+  std::string recipe;  // its training descriptors' recipe (see DescriptorHeader)
   std::uint32_t dim = 0, k = 0;
   std::vector<float> centroids;         // k*dim
   std::vector<std::uint64_t> cluster_size;
