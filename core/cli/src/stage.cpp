@@ -2,13 +2,18 @@
 
 #include <pcl/console/print.h>
 #include <tbb/global_control.h>
+#include <H5Cpp.h>
 
 #include <malloc.h>
 
+#include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "semloc/error.hpp"
+#include "semloc/files.hpp"
+#include "semloc/h5io.hpp"
 #include "semloc/progress.hpp"
 
 namespace semloc {
@@ -17,16 +22,24 @@ namespace {
 // CLI11 reads integers in base 0 ("050" is 40, "0x10" is 16): a number that
 // reaches a path or a provenance record must mean what it says, so integers
 // are plain decimals.
-const CLI::Validator kDecimal(
-    [](std::string& v) -> std::string {
-      std::string digits = v;
-      if (!digits.empty() && (digits[0] == '-' || digits[0] == '+')) digits.erase(0, 1);
-      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
-        return "'" + v + "' is not a decimal integer";
-      if (digits.size() > 1 && digits[0] == '0') return "'" + v + "' has a leading zero (write it without)";
-      return {};
-    },
-    "DECIMAL", "decimal");
+std::string decimalProblem(const std::string& v, bool positive, bool non_negative) {
+  std::string digits = v;
+  const bool negative = !digits.empty() && digits[0] == '-';
+  if (!digits.empty() && (digits[0] == '-' || digits[0] == '+')) digits.erase(0, 1);
+  const std::string shown = v.size() > 24 ? v.substr(0, 20) + "... (" + std::to_string(v.size()) + " characters)" : v;
+  if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos)
+    return "'" + shown + "' is not a decimal integer";
+  if (digits.size() > 1 && digits[0] == '0') return "'" + shown + "' has a leading zero (write it without)";
+  if (digits.size() > 18) return "'" + shown + "' is too large";
+  if ((positive || non_negative) && negative && digits != "0") return "'" + shown + "' is negative";
+  if (positive && digits == "0") return "'" + shown + "' must be at least 1";
+  return {};
+}
+
+const CLI::Validator kDecimal([](std::string& v) { return decimalProblem(v, false, false); }, "DECIMAL", "decimal");
+const CLI::Validator kPositive([](std::string& v) { return decimalProblem(v, true, false); }, "INT>0", "positive");
+const CLI::Validator kNonNegative([](std::string& v) { return decimalProblem(v, false, true); }, "INT>=0",
+                                  "non-negative");
 }  // namespace
 
 StageCli::StageCli(std::string name, std::string description)
@@ -36,11 +49,12 @@ StageCli::StageCli(std::string name, std::string description)
 }
 
 const CLI::Validator& StageCli::decimal() { return kDecimal; }
+const CLI::Validator& StageCli::positive() { return kPositive; }
+const CLI::Validator& StageCli::nonNegative() { return kNonNegative; }
 
 int& StageCli::threadsOption() {
   app_.add_option("--threads", threads_, "worker threads (0 = all cores); output does not depend on it")
-      ->check(kDecimal)
-      ->check(CLI::NonNegativeNumber)
+      ->check(kNonNegative)
       ->capture_default_str();
   return threads_;
 }
@@ -82,12 +96,35 @@ Json StageCli::optionsJson() const {
   return j;
 }
 
+namespace {
+/// After a failed HDF5 write, leave without HDF5's exit handler, which closes
+/// the damaged file again and can segfault (seen with a file size limit).
+int finish(int code) {
+  if (hdf5WriteFailed()) {
+    std::cout.flush();
+    std::cerr.flush();
+    std::fflush(nullptr);
+    std::_Exit(code);
+  }
+  return code;
+}
+}  // namespace
+
 int StageCli::run(int argc, char** argv, const std::function<void()>& body) {
   try {
     app_.parse(argc, argv);
+    checkOutputsAreNotInputs();
   } catch (const CLI::ParseError& e) {
-    return app_.exit(e);
+    if (e.get_exit_code() == 0) return app_.exit(e);  // --help, --version
+    // every usage error exits 2, in one line naming the option
+    std::cerr << name_ << ": usage error: " << e.what() << " (see " << name_ << " --help)\n";
+    return kExitUsage;
+  } catch (const Error& e) {
+    std::cerr << name_ << ": usage error: " << e.what() << "\n";
+    return kExitUsage;
   }
+  installTempCleanup();
+  removeGap();  // a stale gap of an earlier run says nothing about this one
   pcl::console::setVerbosityLevel(pcl::console::L_ERROR);
   // glibc raises its mmap threshold each time a large block is freed, after
   // which big per-frame buffers come from the heaps and fragment them: peak
@@ -117,11 +154,67 @@ int StageCli::run(int argc, char** argv, const std::function<void()>& body) {
   }
   try {
     body();
+  } catch (const DataGap& e) {
+    std::cerr << name_ << ": gap: " << e.what() << "\n";
+    writeGap(e.cause());
+    return finish(kExitGap);
   } catch (const std::exception& e) {
     std::cerr << name_ << ": error: " << e.what() << "\n";
-    return 1;
+    return finish(kExitError);
+  } catch (const H5::Exception& e) {  // not a std::exception; every reader should have named its file
+    std::cerr << name_ << ": error: HDF5: " << e.getFuncName() << ": " << e.getDetailMsg()
+              << " (a damaged or truncated input artifact?)\n";
+    return finish(kExitError);
   }
+  removeGap();
   return 0;
+}
+
+std::string StageCli::outPath() const {
+  for (const CLI::Option* o : app_.get_options())
+    if (!o->get_lnames().empty() && (o->get_lnames().front() == "out" || o->get_lnames().front() == "out-dir") &&
+        o->count() > 0)
+      return o->results().back();
+  return {};
+}
+
+void StageCli::checkOutputsAreNotInputs() const {
+  namespace fs = std::filesystem;
+  const std::string out = outPath();
+  if (out.empty()) return;
+  std::error_code ec;
+  if (!fs::exists(out, ec)) return;
+  for (const CLI::Option* o : app_.get_options()) {
+    if (o->get_lnames().empty()) continue;
+    const std::string lname = o->get_lnames().front();
+    if (lname == "out" || lname == "out-dir") continue;
+    for (const auto& r : o->results()) {
+      std::error_code e2;
+      if (!r.empty() && fs::exists(r, e2) && fs::equivalent(r, out, e2))
+        throw Error("--" + std::string(o->get_lnames().front()) + " " + r + " and --out " + out +
+                    " are the same file: an output never replaces an input");
+    }
+  }
+}
+
+std::string StageCli::gapPath() const {
+  const std::string out = outPath();
+  return out.empty() ? std::string() : out + ".gap";
+}
+
+void StageCli::removeGap() const {
+  const std::string g = gapPath();
+  if (!g.empty()) std::remove(g.c_str());
+}
+
+void StageCli::writeGap(const std::string& cause) const {
+  const std::string g = gapPath();
+  if (g.empty()) return;
+  try {
+    writeFileAtomic(g, cause + "\n");
+  } catch (const std::exception& e) {
+    std::cerr << name_ << ": error: " << e.what() << "\n";
+  }
 }
 
 void StageCli::report(const std::string& line) const { std::cout << name_ << ": " << line << std::endl; }

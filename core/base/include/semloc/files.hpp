@@ -7,8 +7,20 @@
 namespace semloc {
 
 /// "<path>.tmp-<pid>-<n>": unique within and across processes; creates the
-/// parent folder. The caller renames it over `path` (commitTemp) or removes it.
+/// parent folder and removes the temporaries of `path` left by processes that
+/// no longer run (killed with SIGKILL). The caller renames it over `path`
+/// (commitTemp) or removes it and calls releaseTemp. Until then the signal
+/// handlers of installTempCleanup remove it.
 std::string tempPathFor(const std::string& path);
+
+/// Forget a temporary file that was removed (commitTemp does it itself).
+void releaseTemp(const std::string& tmp);
+
+/// SIGINT, SIGTERM, SIGHUP, SIGQUIT, SIGPIPE: remove this process's
+/// temporary files, then die of the signal as before (exit status 128+sig).
+/// SIGXFSZ is ignored, so a file over `ulimit -f` is a failed write (EFBIG)
+/// reported like a full disk. Called once by every stage at start.
+void installTempCleanup();
 
 /// rename(tmp, path), removing tmp and throwing semloc::Error naming `path` on failure.
 void commitTemp(const std::string& tmp, const std::string& path);

@@ -31,6 +31,15 @@ class StageCli {
   /// Validator for integer options: plain decimals only (CLI11 would read
   /// "050" as octal 40 and "0x10" as 16).
   static const CLI::Validator& decimal();
+  /// Decimal integers >= 1 and >= 0; messages never print a 300-digit bound.
+  static const CLI::Validator& positive();
+  static const CLI::Validator& nonNegative();
+
+  /// Exit status of every stage: 0 done, 1 error (a file or its content; the
+  /// message names it), 2 usage error (options), 3 gap (the data cannot
+  /// support the computation, e.g. fewer descriptors than K: `<out>.gap`
+  /// holds the cause), 128+N killed by signal N (no temporary file left).
+  static constexpr int kExitError = 1, kExitUsage = 2, kExitGap = 3;
   /// Adds a repeatable option (e.g. --param) of KEY=VALUE strings.
   std::vector<std::string>& paramOption(const std::string& flag, const std::string& help);
   /// Parse, echo every option ("stage: --opt = value"), apply --threads via
@@ -46,6 +55,11 @@ class StageCli {
   Json optionsJson() const;
 
  private:
+  std::string outPath() const;  // --out (or --out-dir) as given, "" if none
+  std::string gapPath() const;  // "<out>.gap"
+  void checkOutputsAreNotInputs() const;
+  void removeGap() const;
+  void writeGap(const std::string& cause) const;
   std::string name_;
   CLI::App app_;
   int threads_ = 0;
