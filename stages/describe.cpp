@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
     const auto& info = FeatureRegistry::instance().get(feature);
     auto params = resolveParams(info.params, overrides, "feature " + feature);
     auto nparams = resolveParams(normalParamSpecs(), normal_overrides, "normals");
+    checkNormalParams(nparams);
     cli.report("feature " + feature + " " + params.json().dump() + " normals " + nparams.json().dump());
     Json pj = {{"feature", feature}, {"feature_params", params.json()}, {"normal_params", nparams.json()}};
     if (info.make(params)->isGlobal()) {

@@ -182,6 +182,19 @@ Normals::Ptr radiusNormals(const FrameCloud& f, const Params& p) {
 
 }  // namespace
 
+void checkNormalParams(const Params& p) {
+  const std::string method = p.str("normal_method");
+  if (method != "auto" && method != "integral" && method != "radius")
+    throw Error("normals: normal_method must be auto, integral or radius, not '" + method + "'");
+  const std::string m = p.str("normal_integral");
+  if (m != "covariance" && m != "average_3d_gradient" && m != "average_depth_change" && m != "simple_3d_gradient")
+    throw Error("normals: normal_integral must be covariance, average_3d_gradient, average_depth_change or "
+                "simple_3d_gradient, not '" + m + "'");
+  for (const char* key : {"normal_smoothing", "normal_max_depth_change", "normal_radius"})
+    if (!(p.num(key) > 0) || !std::isfinite(p.num(key)))
+      throw Error(std::string("normals: ") + key + " must be a finite number > 0");
+}
+
 Normals::Ptr computeNormals(const FrameCloud& f, const Params& p) {
   if (!f.cloud) fail(f.path, "no cloud loaded");
   const std::string method = p.str("normal_method");

@@ -17,6 +17,10 @@ namespace semloc {
 ///   normal_radius            radius search: neighbourhood radius (m)
 ParamSpecs normalParamSpecs();
 
+/// Check the values of resolved normal parameters before any frame is read
+/// (semloc::Error "normals: ..." naming the parameter).
+void checkNormalParams(const Params& p);
+
 /// One normal per cloud point, organized like the cloud (same width/height),
 /// NaN where undefined (NaN point, image border, depth discontinuity, too few
 /// neighbours). Normals point towards the sensor (origin). Single-threaded and
