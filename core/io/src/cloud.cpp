@@ -6,9 +6,9 @@
 
 #include <cmath>
 #include <filesystem>
-#include <fstream>
 
 #include "semloc/error.hpp"
+#include "semloc/pcd_check.hpp"
 
 namespace semloc {
 
@@ -28,30 +28,23 @@ Camera Camera::scaledTo(int w, int h) const {
 
 FrameCloud loadFrame(const std::string& path, const Camera& camera) {
   if (!std::filesystem::exists(path)) fail(path, "no such point cloud file");
+  // PCL 1.13's reader trusts the header (it reads past its buffer, or makes
+  // up points, when the header lies): check the whole file first.
+  const PcdInfo info = checkPcd(path);
+  for (const char* axis : {"x", "y", "z"}) {
+    const PcdField* f = info.field(axis);
+    if (f && (f->type != 'F' || f->size != 4 || f->count != 1))
+      fail(path, std::string("field '") + axis + "' is TYPE " + f->type + " SIZE " + std::to_string(f->size) +
+                     " COUNT " + std::to_string(f->count) + " (semloc reads x y z as TYPE F SIZE 4 COUNT 1)");
+  }
+  for (const char* colour : {"rgb", "rgba"}) {
+    const PcdField* f = info.field(colour);
+    if (f && (f->type == 'I' || f->size != 4 || f->count != 1))
+      fail(path, std::string("field '") + colour + "' is TYPE " + f->type + " SIZE " + std::to_string(f->size) +
+                     " COUNT " + std::to_string(f->count) + " (semloc reads colour as TYPE U or F, SIZE 4, COUNT 1)");
+  }
   pcl::PCLPointCloud2 blob;
   pcl::PCDReader reader;
-  // PCL 1.13's reader can crash on a file that is not a PCD at all: check the
-  // header ourselves first (FIELDS ... and a DATA line within the first lines).
-  {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) fail(path, "cannot open point cloud file");
-    bool fields = false, data = false;
-    std::string line;
-    for (int i = 0; i < 64 && std::getline(in, line); ++i) {
-      if (line.rfind("FIELDS ", 0) == 0) fields = true;
-      if (line.rfind("DATA ", 0) == 0) {
-        data = true;
-        break;
-      }
-    }
-    if (!fields || !data) fail(path, "not a PCD file (no FIELDS/DATA header)");
-    Eigen::Vector4f origin;
-    Eigen::Quaternionf orientation;
-    int version = 0, data_type = 0;
-    unsigned int data_idx = 0;
-    if (reader.readHeader(path, blob, origin, orientation, version, data_type, data_idx) < 0)
-      fail(path, "bad PCD header");
-  }
   if (reader.read(path, blob) < 0) fail(path, "cannot read as a PCD file");
   bool has_x = false, has_y = false, has_z = false, has_color = false;
   for (const auto& f : blob.fields) {
