@@ -20,34 +20,6 @@ using semloc::fail;
 
 namespace {
 
-/// classes.csv: "code,name" per line (a "code,name" header, blank lines and # comments are skipped).
-std::vector<std::pair<std::string, std::string>> readClasses(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) fail(path, "cannot open classes CSV");
-  std::vector<std::pair<std::string, std::string>> out;
-  std::string line;
-  int lineno = 0;
-  auto trim = [](const std::string& s) {
-    const auto b = s.find_first_not_of(" \t\""), e = s.find_last_not_of(" \t\"");
-    return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-  };
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (trim(line).empty() || trim(line)[0] == '#') continue;
-    const auto comma = line.find(',');
-    const std::string code = trim(line.substr(0, comma));
-    const std::string name = comma == std::string::npos ? code : trim(line.substr(comma + 1));
-    if (out.empty() && code == "code") continue;  // header
-    if (code.empty()) fail(path, "line " + std::to_string(lineno) + ": empty class code");
-    for (const auto& [c, _] : out)
-      if (c == code) fail(path, "line " + std::to_string(lineno) + ": duplicate class code '" + code + "'");
-    out.emplace_back(code, name.empty() ? code : name);
-  }
-  if (out.empty()) fail(path, "no classes listed");
-  return out;
-}
-
 Json readJson(const std::string& path) {
   std::ifstream in(path);
   if (!in) fail(path, "cannot open manifest");
@@ -60,7 +32,8 @@ Json readJson(const std::string& path) {
 
 /// Add the (only) sequence of `fresh` to `base`, read from `base_path`; relative
 /// cloud paths of `base` are rebased from its folder to `out_dir`.
-Json merge(Json base, const std::string& base_path, const Json& fresh, const fs::path& out_dir) {
+Json merge(Json base, const std::string& base_path, const Json& fresh, const fs::path& out_dir,
+           const std::string* rename) {
   semloc::loadManifest(base_path);  // validates the existing manifest, errors name it
   const auto codes = [](const Json& classes) {
     std::vector<std::string> c;
@@ -79,6 +52,7 @@ Json merge(Json base, const std::string& base_path, const Json& fresh, const fs:
     if (base["sequences"].contains(name)) fail(base_path, "already has a sequence '" + name + "'");
     base["sequences"][name] = frames;
   }
+  if (rename) base["name"] = *rename;
   return base;
 }
 
@@ -94,7 +68,9 @@ int main(int argc, char** argv) {
   app.add_option("--folder", o.folder, "Folder of .pcd files")->required();
   app.add_option("--csv", o.csv, "Labels CSV: frame,label per line (optional header 'frame,label')")->required();
   app.add_option("--sequence", o.sequence, "Sequence name")->capture_default_str();
-  app.add_option("--name", o.name, "Dataset name (ignored with --merge: the existing name is kept)")->capture_default_str();
+  auto* name_opt = app.add_option("--name", o.name,
+                                  "Dataset name (with --merge: the existing name is kept unless --name is given)")
+                       ->capture_default_str();
   app.add_option("--classes", classes_csv, "Classes CSV: code,name per line (default: ViDRILO's ten)");
   app.add_option("--merge", merge_path, "Existing manifest to add the sequence to");
   app.add_option("--out", out, "Manifest to write (may be the --merge file)")->required();
@@ -103,13 +79,27 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e);
   }
+  const bool rename = name_opt->count() > 0;
+  std::string name_echo = o.name;
+  if (!merge_path.empty() && !rename) {
+    // the name that will be kept (read without validation here: merge() validates it)
+    std::string kept = "(the --merge manifest's)";
+    try {
+      const Json b = readJson(merge_path);
+      if (b.is_object() && b.contains("name") && b["name"].is_string()) kept = "'" + b["name"].get<std::string>() + "'";
+    } catch (const std::exception&) {
+    }
+    name_echo = kept + " kept from --merge (no --name given)";
+  } else if (!merge_path.empty()) {
+    name_echo = o.name + " (renames the --merge manifest)";
+  }
   std::cout << "semloc-manifest: --folder = " << o.folder << "\nsemloc-manifest: --csv = " << o.csv
-            << "\nsemloc-manifest: --sequence = " << o.sequence << "\nsemloc-manifest: --name = " << o.name
+            << "\nsemloc-manifest: --sequence = " << o.sequence << "\nsemloc-manifest: --name = " << name_echo
             << "\nsemloc-manifest: --classes = " << (classes_csv.empty() ? "(ViDRILO)" : classes_csv)
             << "\nsemloc-manifest: --merge = " << (merge_path.empty() ? "(none)" : merge_path)
             << "\nsemloc-manifest: --out = " << out << std::endl;
   try {
-    if (!classes_csv.empty()) o.classes = readClasses(classes_csv);
+    if (!classes_csv.empty()) o.classes = semloc::readClassesCsv(classes_csv);
     fs::path out_dir = fs::path(out).parent_path();
     if (out_dir.empty()) out_dir = ".";
     out_dir = fs::absolute(out_dir).lexically_normal();
@@ -118,7 +108,7 @@ int main(int argc, char** argv) {
     if (ec) fail(out_dir.string(), "cannot create folder: " + ec.message());
     const std::string text = semloc::manifestFromFolder(o, out_dir.string());
     Json j = Json::parse(text);
-    if (!merge_path.empty()) j = merge(readJson(merge_path), merge_path, j, out_dir);
+    if (!merge_path.empty()) j = merge(readJson(merge_path), merge_path, j, out_dir, rename ? &o.name : nullptr);
     // Write to a temporary name, validate it with the reader, then rename.
     const std::string tmp = out + ".tmp";
     {

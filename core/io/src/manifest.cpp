@@ -1,5 +1,7 @@
 #include "semloc/manifest.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -45,6 +47,9 @@ FrameTable Manifest::frameTable(const std::string& s) const {
   return t;
 }
 
+const std::vector<std::string> kManifestKeys = {"semloc_manifest", "name", "classes", "camera", "sequences"};
+const std::vector<std::string> kManifestFrameKeys = {"id", "cloud", "label", "timestamp"};
+
 namespace {
 
 const Json& need(const Json& obj, const char* key, const std::string& path, const std::string& where) {
@@ -59,23 +64,116 @@ std::string needString(const Json& obj, const char* key, const std::string& path
   return v.get<std::string>();
 }
 
-}  // namespace
+std::string joined(const std::vector<std::string>& v) {
+  std::string s;
+  for (const auto& x : v) s += (s.empty() ? "" : ", ") + x;
+  return s;
+}
 
-Manifest loadManifest(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) fail(path, "cannot open manifest");
-  Json j;
+void onlyKnownKeys(const Json& obj, const std::vector<std::string>& known, const std::string& path,
+                   const std::string& where) {
+  for (const auto& [k, _] : obj.items())
+    if (std::find(known.begin(), known.end(), k) == known.end())
+      fail(path, where + ": unknown key \"" + k + "\" (known keys: " + joined(known) + ")");
+}
+
+double cameraNumber(const Json& c, const char* key, double def, const std::string& path) {
+  if (!c.contains(key)) return def;
+  const Json& v = c.at(key);
+  if (!v.is_number()) fail(path, std::string("camera: \"") + key + "\" must be a number");
+  return v.get<double>();
+}
+
+int cameraInt(const Json& c, const char* key, int def, const std::string& path) {
+  if (!c.contains(key)) return def;
+  const Json& v = c.at(key);
+  if (!v.is_number()) fail(path, std::string("camera: \"") + key + "\" must be a number");
+  const double d = v.get<double>();
+  if (d <= 0) fail(path, "camera: fx, fy, width and height must be positive");
+  if (d != std::floor(d) || d > 1e6)
+    fail(path, std::string("camera: \"") + key + "\" must be a whole number of pixels (at most 1000000)");
+  return static_cast<int>(d);
+}
+
+/// JSON text to a Json, rejecting duplicate keys at any depth (nlohmann keeps
+/// the last one silently): "duplicate key "train" in "sequences"".
+Json parseStrict(std::string_view text, const std::string& path) {
+  struct Level {
+    bool object;
+    std::string where;  // "" at the top level, else e.g. sequences.train[3]
+    std::set<std::string> keys;
+    std::string key;    // objects: the key whose value comes next
+    long index = -1;    // arrays: the index of the current element
+  };
+  std::vector<Level> stack;
+  // The place of a value that starts now (child of the top of the stack).
+  auto child = [&]() -> std::string {
+    if (stack.empty()) return "";
+    Level& top = stack.back();
+    if (top.object) return top.where.empty() ? top.key : top.where + "." + top.key;
+    return top.where + "[" + std::to_string(++top.index) + "]";
+  };
+  auto cb = [&](int, Json::parse_event_t ev, Json& parsed) -> bool {
+    switch (ev) {
+      case Json::parse_event_t::object_start:
+      case Json::parse_event_t::array_start: {
+        // a manifest is 4 levels deep; deeper is not one (and the places would grow quadratically)
+        if (stack.size() >= 32) fail(path, "not a manifest: JSON nested deeper than 32 levels");
+        std::string w = child();
+        stack.push_back({ev == Json::parse_event_t::object_start, std::move(w), {}, {}, -1});
+        break;
+      }
+      case Json::parse_event_t::object_end:
+      case Json::parse_event_t::array_end:
+        if (!stack.empty()) stack.pop_back();
+        break;
+      case Json::parse_event_t::key: {
+        Level& top = stack.back();
+        top.key = parsed.get<std::string>();
+        if (!top.keys.insert(top.key).second)
+          fail(path, "duplicate key \"" + top.key + "\" " +
+                         (top.where.empty() ? std::string("at the top level") : "in \"" + top.where + "\""));
+        break;
+      }
+      case Json::parse_event_t::value:
+        if (!stack.empty() && !stack.back().object) ++stack.back().index;
+        break;
+    }
+    return true;
+  };
   try {
-    j = Json::parse(in);
+    return Json::parse(text.begin(), text.end(), cb);
   } catch (const Json::parse_error& e) {
     fail(path, std::string("not valid JSON: ") + e.what());
   }
+}
+
+}  // namespace
+
+Manifest loadManifest(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open manifest");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) fail(path, "cannot read manifest");
+  return parseManifest(text.str(), path);
+}
+
+Manifest parseManifest(std::string_view text, const std::string& path) {
+  const Json j = parseStrict(text, path);
   if (!j.is_object()) fail(path, "manifest must be a JSON object");
+  onlyKnownKeys(j, kManifestKeys, path, "manifest");
   Manifest m;
   m.path = path;
   if (j.contains("semloc_manifest") && j["semloc_manifest"] != 1)
     fail(path, "unsupported semloc_manifest version " + j["semloc_manifest"].dump());
-  m.name = j.value("name", fs::path(path).parent_path().filename().string());
+  if (j.contains("name")) {
+    if (!j["name"].is_string() || j["name"].get<std::string>().empty())
+      fail(path, "\"name\" must be a non-empty string");
+    m.name = j["name"].get<std::string>();
+  } else {
+    m.name = fs::path(path).parent_path().filename().string();
+  }
 
   const Json& classes = need(j, "classes", path, "manifest");
   if (!classes.is_array() || classes.empty()) fail(path, "\"classes\" must be a non-empty array");
@@ -91,17 +189,13 @@ Manifest loadManifest(const std::string& path) {
   if (j.contains("camera")) {
     const Json& c = j["camera"];
     if (!c.is_object()) fail(path, "\"camera\" must be an object");
-    try {
-      m.camera.fx = c.value("fx", m.camera.fx);
-      m.camera.fy = c.value("fy", m.camera.fy);
-      m.camera.cx = c.value("cx", m.camera.cx);
-      m.camera.cy = c.value("cy", m.camera.cy);
-      m.camera.width = c.value("width", m.camera.width);
-      m.camera.height = c.value("height", m.camera.height);
-    } catch (const Json::exception& e) {
-      fail(path, std::string("camera: ") + e.what());
-    }
-    if (m.camera.fx <= 0 || m.camera.fy <= 0 || m.camera.width <= 0 || m.camera.height <= 0)
+    m.camera.fx = cameraNumber(c, "fx", m.camera.fx, path);
+    m.camera.fy = cameraNumber(c, "fy", m.camera.fy, path);
+    m.camera.cx = cameraNumber(c, "cx", m.camera.cx, path);
+    m.camera.cy = cameraNumber(c, "cy", m.camera.cy, path);
+    m.camera.width = cameraInt(c, "width", m.camera.width, path);
+    m.camera.height = cameraInt(c, "height", m.camera.height, path);
+    if (!(m.camera.fx > 0) || !(m.camera.fy > 0) || m.camera.width <= 0 || m.camera.height <= 0)
       fail(path, "camera: fx, fy, width and height must be positive");
   }
 
@@ -112,11 +206,13 @@ Manifest loadManifest(const std::string& path) {
     std::string where = "sequences." + sname;
     if (!frames.is_array() || frames.empty()) fail(path, where + " must be a non-empty array of frames");
     std::set<std::string> ids;
+    std::map<std::string, std::size_t> clouds;  // resolved cloud path -> first frame listing it
     auto& out = m.sequences[sname];
     for (std::size_t i = 0; i < frames.size(); ++i) {
       std::string fw = where + "[" + std::to_string(i) + "]";
       ManifestFrame f;
       f.id = needString(frames[i], "id", path, fw);
+      onlyKnownKeys(frames[i], kManifestFrameKeys, path, fw);
       std::string cloud = needString(frames[i], "cloud", path, fw);
       fs::path cp(cloud);
       f.cloud = (cp.is_absolute() ? cp : (base / cp)).lexically_normal().string();
@@ -124,11 +220,85 @@ Manifest loadManifest(const std::string& path) {
         f.label = needString(frames[i], "label", path, fw);
         if (m.classes.index(f.label) < 0) fail(path, fw + ": label '" + f.label + "' is not in \"classes\"");
       }
+      if (frames[i].contains("timestamp")) {
+        const Json& t = frames[i]["timestamp"];
+        if (!t.is_number()) fail(path, fw + ": \"timestamp\" must be a number");
+        f.timestamp = t.get<double>();
+      }
       if (!ids.insert(f.id).second) fail(path, fw + ": duplicate frame id '" + f.id + "'");
+      auto [it, fresh] = clouds.emplace(f.cloud, i);
+      if (!fresh)
+        fail(path, fw + ": cloud '" + cloud + "' is already listed by " + where + "[" + std::to_string(it->second) +
+                       "] ('" + out[it->second].id + "')");
       out.push_back(std::move(f));
     }
   }
   return m;
+}
+
+namespace {
+std::string trimField(std::string_view s) {
+  const auto b = s.find_first_not_of(" \t\""), e = s.find_last_not_of(" \t\"");
+  return b == std::string_view::npos ? std::string() : std::string(s.substr(b, e - b + 1));
+}
+
+/// Lines of a text: (number, content without \r\n).
+template <class F>
+void forEachLine(std::string_view text, F&& f) {
+  std::size_t pos = 0;
+  int lineno = 0;
+  while (pos < text.size()) {
+    std::size_t nl = text.find('\n', pos);
+    std::string_view line = text.substr(pos, (nl == std::string_view::npos ? text.size() : nl) - pos);
+    pos = nl == std::string_view::npos ? text.size() : nl + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    f(++lineno, line);
+  }
+}
+}  // namespace
+
+std::vector<LabelRow> parseLabelsCsv(std::string_view text, const std::string& name) {
+  std::vector<LabelRow> rows;
+  std::set<std::string> seen;
+  forEachLine(text, [&](int lineno, std::string_view line) {
+    if (line.empty() || line[0] == '#') return;
+    const auto comma = line.find(',');
+    const std::string where = "line " + std::to_string(lineno);
+    if (comma == std::string_view::npos) fail(name, where + ": expected frame,label");
+    std::string frame = trimField(line.substr(0, comma)), label = trimField(line.substr(comma + 1));
+    if (lineno == 1 && (frame == "frame" || frame == "id")) return;  // header
+    if (frame.empty()) fail(name, where + ": empty frame name");
+    if (label.empty()) fail(name, where + ": empty label");
+    rows.push_back({lineno, std::move(frame), std::move(label)});
+  });
+  if (rows.empty()) fail(name, "no frames listed");
+  return rows;
+}
+
+std::vector<std::pair<std::string, std::string>> parseClassesCsv(std::string_view text, const std::string& name) {
+  std::vector<std::pair<std::string, std::string>> out;
+  forEachLine(text, [&](int lineno, std::string_view line) {
+    const std::string t = trimField(line);
+    if (t.empty() || t[0] == '#') return;
+    const auto comma = line.find(',');
+    const std::string code = trimField(line.substr(0, comma));
+    const std::string cname = comma == std::string_view::npos ? code : trimField(line.substr(comma + 1));
+    if (out.empty() && code == "code") return;  // header
+    if (code.empty()) fail(name, "line " + std::to_string(lineno) + ": empty class code");
+    for (const auto& [c, _] : out)
+      if (c == code) fail(name, "line " + std::to_string(lineno) + ": duplicate class code '" + code + "'");
+    out.emplace_back(code, cname.empty() ? code : cname);
+  });
+  if (out.empty()) fail(name, "no classes listed");
+  return out;
+}
+
+std::vector<std::pair<std::string, std::string>> readClassesCsv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open classes CSV");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parseClassesCsv(text.str(), path);
 }
 
 std::string manifestFromFolder(const ManifestFromFolderOptions& o, const std::string& manifest_dir) {
@@ -142,36 +312,41 @@ std::string manifestFromFolder(const ManifestFromFolderOptions& o, const std::st
       classes.name.push_back(n);
     }
   }
-  std::ifstream in(o.csv);
+  std::ifstream in(o.csv, std::ios::binary);
   if (!in) fail(o.csv, "cannot open labels CSV");
+  std::ostringstream text;
+  text << in.rdbuf();
+  const std::vector<LabelRow> rows = parseLabelsCsv(text.str(), o.csv);
+  // Every label must be a class code; name them all at once, with the way out.
+  std::vector<std::string> unknown;
+  for (const auto& r : rows)
+    if (classes.index(r.label) < 0 && std::find(unknown.begin(), unknown.end(), r.label) == unknown.end())
+      unknown.push_back(r.label);
+  if (!unknown.empty()) {
+    const LabelRow& r = *std::find_if(rows.begin(), rows.end(), [&](const LabelRow& x) { return x.label == unknown[0]; });
+    std::string msg = "line " + std::to_string(r.line) + ": label '" + r.label + "' is not a known class code";
+    std::string labels;
+    for (const auto& u : unknown) labels += (labels.empty() ? "'" : ", '") + u + "'";
+    if (o.classes.empty())
+      msg += " (without --classes the classes are ViDRILO's ten: " + joined(classes.code) +
+             "; give --classes FILE with \"code,name\" lines for your own; labels in this CSV that are not codes: " +
+             labels + ")";
+    else
+      msg += " (classes: " + joined(classes.code) + "; labels in this CSV that are not among them: " + labels + ")";
+    fail(o.csv, msg);
+  }
   Json frames = Json::array();
   std::set<std::string> seen;
-  std::string line;
-  int lineno = 0;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty() || line[0] == '#') continue;
-    auto comma = line.find(',');
-    std::string where = "line " + std::to_string(lineno);
-    if (comma == std::string::npos) fail(o.csv, where + ": expected frame,label");
-    std::string frame = line.substr(0, comma), label = line.substr(comma + 1);
-    auto trim = [](std::string s) {
-      auto b = s.find_first_not_of(" \t\""), e = s.find_last_not_of(" \t\"");
-      return b == std::string::npos ? std::string() : s.substr(b, e - b + 1);
-    };
-    frame = trim(frame);
-    label = trim(label);
-    if (lineno == 1 && (frame == "frame" || frame == "id")) continue;  // header
-    if (frame.empty()) fail(o.csv, where + ": empty frame name");
-    if (classes.index(label) < 0) fail(o.csv, where + ": label '" + label + "' is not a known class code");
+  for (const auto& r : rows) {
+    const std::string where = "line " + std::to_string(r.line);
+    const std::string& frame = r.frame;
     std::string file = frame.size() > 4 && frame.substr(frame.size() - 4) == ".pcd" ? frame : frame + ".pcd";
     fs::path pcd = fs::path(o.folder) / file;
     if (!fs::exists(pcd)) fail(o.csv, where + ": no such cloud " + pcd.string());
     std::string id = fs::path(file).stem().string();
     if (!seen.insert(id).second) fail(o.csv, where + ": frame '" + id + "' listed twice");
     fs::path rel = fs::absolute(pcd).lexically_relative(fs::absolute(manifest_dir));
-    frames.push_back({{"id", id}, {"cloud", rel.string()}, {"label", label}});
+    frames.push_back({{"id", id}, {"cloud", rel.string()}, {"label", r.label}});
   }
   if (frames.empty()) fail(o.csv, "no frames listed");
   Json cls = Json::array();
