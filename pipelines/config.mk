@@ -12,6 +12,7 @@
 ##   THREADS = 0       worker threads per stage (0 = all cores); never changes an output
 ##   SEED = 1          seed of k-means and of the classifier's cross-validation folds
 ##   BUILD = <repo>/build   CMake build folder of the executables
+##   DATANAME = (manifest's "name")  name of the run folder runs/<data> (demo: demo)
 ##
 ##   Extra options, tracked by stamp files (changing them reruns what depends on them):
 ##   DETECT_OPTS       e.g. "--param radius=0.05"      (all detectors)
@@ -31,6 +32,7 @@
 ##
 ## Targets: all (default: one run, prints its report), grid, help, clean-runs, clean-demo.
 ## Every command Make runs is printed: copy one to rerun a stage by hand.
+## Two makes on the same WORK run one after the other (a lock in $(WORK)).
 
 DATA ?=
 TRAIN_SEQ ?= train
@@ -54,3 +56,46 @@ GLOBAL_FEATURES := esf
 semloc_decimal = $(if $(shell printf '%s' '$(1)' | grep -Ex '[1-9][0-9]*'),,$(error $(2)=$(1): expected a positive decimal integer without leading zeros))
 $(call semloc_decimal,$(DICT),DICT)
 $(if $(filter-out 0,$(THREADS)),$(call semloc_decimal,$(THREADS),THREADS))
+
+# ---- file names Make can carry
+# A target or prerequisite cannot hold whitespace, and these characters mean
+# something to Make or to the shell of the recipes and of the stamp writer:
+# refuse them before anything runs (a WORK of "/tmp/x y" would otherwise make
+# the stamp writer delete /tmp/x).
+semloc_unsafe_chars := : ; % $$ \# ' " \ * ? [ ] ( ) { } | & < > = , `
+semloc_check_path = $(if $(filter-out 1,$(words x$(2)x)),$(error $(1)='$(2)' contains whitespace, which Make cannot carry in a file name: use a path without spaces or tabs),$(foreach c,$(semloc_unsafe_chars),$(if $(findstring $(c),$(2)),$(error $(1)='$(2)' contains the character $(c) which Make cannot carry in a file name: use a path without it))))
+$(call semloc_check_path,WORK,$(WORK))
+$(call semloc_check_path,DATA,$(DATA))
+$(call semloc_check_path,BUILD,$(BUILD))
+$(if $(GRID_OUT),$(call semloc_check_path,GRID_OUT,$(GRID_OUT)))
+$(if $(strip $(WORK)),,$(error WORK is empty))
+
+# single-quoted for the shell
+semloc_q = '$(subst ','\'',$(1))'
+# DATANAME= names the run folder: letters, digits, . _ - only
+ifneq ($(DATANAME),)
+  $(if $(shell printf '%s' $(call semloc_q,$(DATANAME)) | grep -Ex '[A-Za-z0-9._-]+' | grep -Exv '\.\.?'),,\
+    $(error DATANAME='$(DATANAME)': use letters, digits and . _ - only))
+endif
+
+# make -n / -q (dry runs: no stamp is written), make -q (question mode)
+SEMLOC_MFLAGS := $(firstword -$(MAKEFLAGS))
+SEMLOC_QUESTION := $(findstring q,$(SEMLOC_MFLAGS))
+SEMLOC_DRY := $(if $(findstring n,$(SEMLOC_MFLAGS))$(SEMLOC_QUESTION),1)
+
+# ---- one make at a time per WORK
+# Stamps are written while Make reads the pipeline, so two makes on the same
+# WORK (say with different DESCRIBE_OPTS) would race on stamps and outputs.
+# The lock on $(WORK)/.semloc.lock is taken here, before any stamp is written:
+# a background holder takes it with flock(1) and keeps it as long as this make
+# (the $PPID of the $(shell), i.e. this make process) lives; a second make waits,
+# saying so on one line. Not taken again by the restarts of this make
+# (MAKE_RESTARTS, after remaking clouds.mk) nor by the grid's recursive makes
+# (SEMLOC_LOCKED=1); `help` alone needs none.
+SEMLOC_LOCK := $(WORK)/.semloc.lock
+ifeq ($(SEMLOC_LOCKED)$(MAKE_RESTARTS)$(if $(MAKECMDGOALS),$(if $(filter-out help,$(MAKECMDGOALS)),,1)),)
+  SEMLOC_LOCK_OK := $(shell mkdir -p $(call semloc_q,$(WORK)) && exec 9>>$(call semloc_q,$(SEMLOC_LOCK)) && \
+    { flock -n 9 || flock -w 1 9 || { echo "Makefile.pipeline: waiting for the lock on WORK ($(SEMLOC_LOCK)) held by another make" >&2; flock 9; }; } && \
+    { (while kill -0 $$PPID 2>/dev/null; do sleep 0.2; done) </dev/null >/dev/null 2>&1 & } && echo ok)
+  $(if $(SEMLOC_LOCK_OK),,$(error cannot take the lock $(SEMLOC_LOCK) (is WORK writable? is flock, from util-linux, installed?)))
+endif

@@ -8,6 +8,7 @@ $(foreach k,$(GRID_DICTS),$(call semloc_decimal,$(k),GRID_DICTS))
 GRID_CLS ?= svm knn
 GRID_GLOBAL ?= esf
 GRID_OUT ?= $(WORK)/grid/$(DATANAME)
+$(call semloc_check_path,GRID_OUT,$(GRID_OUT))
 
 ifneq ($(filter grid grid-runs $(GRID_OUT)/results.csv,$(MAKECMDGOALS)),)
 GRID_REPORTS := $(foreach d,$(GRID_DETS),$(foreach f,$(GRID_FEATS),$(foreach k,$(GRID_DICTS),$(foreach c,$(GRID_CLS),\
@@ -16,19 +17,34 @@ GRID_REPORTS := $(foreach d,$(GRID_DETS),$(foreach f,$(GRID_FEATS),$(foreach k,$
   $(eval $(call semloc_run,none,$(f),0,$(c)))$(call report_dir,none,$(f),0,$(c))/report.json))
 endif
 
-# A run that cannot be computed (say, fewer descriptors than K) does not stop
-# the grid: the other runs go on (make -k), the table and the figure are made
-# from the reports that exist, results.md lists the missing ones, and grid
-# exits non-zero so a script notices.
+# A run that cannot be computed does not stop the grid: the other runs go on
+# (make -k), and the table and the figure are made from the reports that exist.
+# A stage that fails because the data cannot support the computation (say,
+# fewer descriptors than K) exits 3 and leaves <its output>.gap holding the
+# cause: such a cell is a gap, a result ("— (132 descriptors < K = 200)" in
+# results.md, the `gap` column of results.csv), and grid exits 0. A missing
+# report without a .gap in its folders is a failure: results.md lists it at
+# the top, and grid exits non-zero.
+GRID_REPORT_CMD = $(BIN)/grid-report --gaps --runs-dir $(RUNS) --out-dir $(GRID_OUT) $(GRID_REPORTS)
 .PHONY: grid grid-runs
+# One shell line (it runs the recursive makes, so it also runs under make -n,
+# which then prints the grid-report command instead of running it).
 grid:
-	@$(MAKE) --no-print-directory -f $(firstword $(MAKEFILE_LIST)) -k grid-runs; status=$$?; \
-	  $(MAKE) --no-print-directory -f $(firstword $(MAKEFILE_LIST)) $(GRID_OUT)/results.csv || exit 1; \
-	  cat $(GRID_OUT)/results.md; \
+	@$(MAKE) --no-print-directory -f $(SEMLOC_MAKEFILE) SEMLOC_LOCKED=1 -k grid-runs; status=$$?; \
+	  $(if $(SEMLOC_QUESTION),exit $$status;)$(if $(SEMLOC_DRY),echo '$(GRID_REPORT_CMD)'; exit $$status;) \
+	  $(GRID_REPORT_CMD); report=$$?; \
+	  [ -f $(GRID_OUT)/results.md ] && cat $(GRID_OUT)/results.md; \
 	  echo "grid: $(GRID_OUT)/results.md, results.csv, fig5.svg"; \
-	  if [ $$status -ne 0 ]; then echo "grid: some runs failed (listed at the top of results.md)" >&2; exit $$status; fi
+	  case $$report in \
+	    0) if [ $$status -ne 0 ]; then echo "grid: a stage failed although every report exists (see the log above)" >&2; exit $$status; fi ;; \
+	    3) echo "grid: every run that could not be computed is a gap (its cause is in results.md and results.csv)" ;; \
+	    *) echo "grid: some runs failed without a gap (listed at the top of results.md and above)" >&2; exit 1 ;; \
+	  esac
 
 grid-runs: $(GRID_REPORTS)
 
-$(GRID_OUT)/results.csv: $(wildcard $(GRID_REPORTS)) | $(BUILD_STAMP)
-	$(BIN)/grid-report --missing-ok --out-dir $(GRID_OUT) $(GRID_REPORTS)
+# The tables alone (no exit status for failed runs: grid gives that).
+$(GRID_OUT)/results.csv: $(wildcard $(GRID_REPORTS)) semloc-force | $(BUILD_STAMP)
+	$(BIN)/grid-report --missing-ok --runs-dir $(RUNS) --out-dir $(GRID_OUT) $(GRID_REPORTS)
+.PHONY: semloc-force
+semloc-force:

@@ -18,17 +18,17 @@ cls_dir = $(call fit_dir,$(1),$(2),$(3))/$(4)
 report_dir = $(call cls_dir,$(1),$(2),$(3),$(4))/report-$(TEST_SEQ)
 
 # ---- stamps: "write if different", evaluated when the makefile is read
-semloc_q = '$(subst ','\'',$(1))'
+# (semloc_q, SEMLOC_DRY: pipelines/config.mk). Paths are quoted for the shell,
+# although config.mk already refuses paths with whitespace or shell characters.
 # Under make -n / -q nothing is written: a stamp whose content would change
 # is made to look out of date instead, so the dry run lists what would rerun.
-SEMLOC_DRY := $(if $(findstring n,$(firstword -$(MAKEFLAGS)))$(findstring q,$(firstword -$(MAKEFLAGS))),1)
 .PHONY: semloc-stale-stamp
 semloc-stale-stamp: ;
 define write_stamp
 $(if $(SEMLOC_DRY),\
-  $(if $(shell printf '%s\n' $(call semloc_q,$(2)) | cmp -s - $(1) 2>/dev/null || echo stale),$(eval $(1): semloc-stale-stamp ; @:)),\
-  $(shell mkdir -p $(dir $(1)) && printf '%s\n' $(call semloc_q,$(2)) > $(1).new && \
-    { cmp -s $(1).new $(1) || mv -f $(1).new $(1); }; rm -f $(1).new))
+  $(if $(shell printf '%s\n' $(call semloc_q,$(2)) | cmp -s - $(call semloc_q,$(1)) 2>/dev/null || echo stale),$(eval $(1): semloc-stale-stamp ; @:)),\
+  $(shell mkdir -p $(call semloc_q,$(dir $(1))) && printf '%s\n' $(call semloc_q,$(2)) > $(call semloc_q,$(1).new) && \
+    { cmp -s $(call semloc_q,$(1).new) $(call semloc_q,$(1)) || mv -f $(call semloc_q,$(1).new) $(call semloc_q,$(1)); }; rm -f $(call semloc_q,$(1).new)))
 endef
 
 STAGE = $(BIN)/$(1) --threads $(THREADS)
@@ -78,7 +78,8 @@ $(if $(SEMLOC_DONE_$(1)),,$(eval SEMLOC_DONE_$(1) := 1)$(eval $(2)))
 endef
 
 # no stamps (nor folders) for goals that run nothing
-SEMLOC_NO_STAMPS := $(if $(MAKECMDGOALS),$(if $(filter-out help clean-runs clean-demo,$(MAKECMDGOALS)),,1))
+# (nor before the dataset's name is known: pipelines/data.mk)
+SEMLOC_NO_STAMPS := $(SEMLOC_NAME_PENDING)$(if $(MAKECMDGOALS),$(if $(filter-out help clean-runs clean-demo,$(MAKECMDGOALS)),,1))
 define semloc_stamps # det feat cls
 $(if $(SEMLOC_NO_STAMPS),,$(call semloc_stamps_write,$(1),$(2),$(3)))
 endef

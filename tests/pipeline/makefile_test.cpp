@@ -51,12 +51,18 @@ class Pipeline : public ::testing::Test {
   static void SetUpTestSuite() {
     dir_ = new TempDir("pipeline");
     auto r = run(makeCmd(*dir_, "THREADS=2"));
+    first_output_ = new std::string(r.output);
     ASSERT_EQ(r.exit_code, 0) << r.output;
   }
-  static void TearDownTestSuite() { delete dir_; }
+  static void TearDownTestSuite() {
+    delete dir_;
+    delete first_output_;
+  }
   static TempDir* dir_;
+  static std::string* first_output_;  // of the first, full run
 };
 TempDir* Pipeline::dir_ = nullptr;
+std::string* Pipeline::first_output_ = nullptr;
 
 }  // namespace
 
@@ -78,6 +84,55 @@ TEST_F(Pipeline, FullRunScoresClearlyAboveChance) {
 TEST_F(Pipeline, UpToDateRunPlansNothing) {
   EXPECT_TRUE(plannedStages(*dir_, "").empty());
   EXPECT_EQ(run(makeCmd(*dir_, "-q work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/report.json")).exit_code, 0);
+}
+
+TEST_F(Pipeline, QuestionModeOnTheDefaultGoal) {
+  // `all` is phony: with a recipe, make -q would always call it stale
+  auto r = run(makeCmd(*dir_, "-q"));
+  EXPECT_EQ(r.exit_code, 0) << "everything is fresh\n" << r.output;
+  EXPECT_EQ(r.output, "") << "make -q prints nothing";
+  EXPECT_EQ(run(makeCmd(*dir_, "-q report")).exit_code, 0);
+  EXPECT_EQ(run(makeCmd(*dir_, "-q DICT=33")).exit_code, 1) << "a new K is stale";
+  EXPECT_EQ(run(makeCmd(*dir_, "-q TRAIN_OPTS_svm='--param cv_folds=4'")).exit_code, 1) << "a changed stamp is stale";
+  EXPECT_EQ(run(makeCmd(*dir_, "-q")).exit_code, 0) << "-q wrote no stamp";
+  EXPECT_FALSE(fs::exists(*dir_ / "work/runs/demo/us/fpfh/dict-train-k33"));
+}
+
+TEST_F(Pipeline, ReportPrintedOnce) {
+  const std::string dir = "work/runs/demo/us/fpfh/dict-train-k50/svm/report-test";
+  const std::string md = readText(*dir_ / (dir + "/report.md"));
+  const std::string title = md.substr(0, md.find('\n'));
+  ASSERT_FALSE(title.empty());
+  EXPECT_EQ(countOf(*first_output_, title), 1u) << *first_output_;
+  // score's own line: the accuracy and where the report is
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(*first_output_, m, std::regex("score: accuracy [0-9.]+.* on [0-9]+ frames; report: ([^ ]+)")))
+      << *first_output_;
+  EXPECT_EQ(m[1].str(), dir + "/report.md");
+  // nothing to do: printed once as well
+  auto r = run(makeCmd(*dir_, ""));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(countOf(r.output, title), 1u) << r.output;
+  // score run by hand tells the accuracy and where the report is, without the report itself
+  TempDir out("score-by-hand");
+  r = run(bin("score") + " --predictions " + *dir_ / "work/runs/demo/us/fpfh/dict-train-k50/svm/predictions-test.h5" +
+          " --out-dir " + out / "r");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("score: accuracy "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(out / "r/report.md"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("| "), std::string::npos) << "no Markdown table on stdout\n" << r.output;
+}
+
+TEST_F(Pipeline, ScoreWritesReportJsonLast) {
+  // report.json is Make's target: when a sibling cannot be written, it must not be there
+  for (const char* sibling : {"report.md", "confusion.svg"}) {
+    TempDir out("score-order");
+    fs::create_directories(out.path() / "r" / sibling / "blocker");  // a folder where the file should go
+    auto r = run(bin("score") + " --predictions " +
+                 *dir_ / "work/runs/demo/us/fpfh/dict-train-k50/svm/predictions-test.h5" + " --out-dir " + out / "r");
+    EXPECT_NE(r.exit_code, 0) << sibling << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out.path() / "r/report.json")) << "report.json written before " << sibling;
+  }
 }
 
 TEST_F(Pipeline, NewDictSizeRerunsClusterToScoreOnly) {
@@ -172,6 +227,7 @@ TEST(PipelineDeterminism, SameBytesWithOneAndTwoThreads) {
   int compared = 0;
   for (const auto& e : fs::recursive_directory_iterator(a / "work")) {
     if (!e.is_regular_file()) continue;
+    if (e.path().filename() == "manifest.path") continue;  // the manifest's absolute path: differs
     auto rel = fs::relative(e.path(), a.path());
     ASSERT_TRUE(fs::exists(b.path() / rel)) << rel;
     EXPECT_TRUE(sameBytes(e.path().string(), (b.path() / rel).string())) << rel << " differs";
