@@ -1,4 +1,5 @@
 // score: metrics of a predictions artifact -> report.json, report.md, confusion.svg
+#include <cstdio>
 #include <filesystem>
 #include <iostream>
 
@@ -11,8 +12,8 @@
 int main(int argc, char** argv) {
   semloc::StageCli cli("score",
                        "Score a predictions artifact against its truth labels: writes "
-                       "report.json, report.md and confusion.svg to --out-dir and prints the "
-                       "Markdown report");
+                       "report.md, confusion.svg and report.json to --out-dir and prints the "
+                       "accuracy and the report's path");
   std::string predictions, out_dir, title, run_info;
   cli.app().add_option("--predictions", predictions, "predictions artifact (.h5) from classify")->required();
   cli.app().add_option("--out-dir", out_dir, "folder for report.json, report.md, confusion.svg")->required();
@@ -35,12 +36,16 @@ int main(int argc, char** argv) {
     const semloc::PredictionArtifact p = semloc::readPredictions(predictions);
     const semloc::Report report =
         semloc::buildReport(p, predictions, semloc::inputRecord(predictions), title, run);
-    const std::string md = semloc::writeReport(out_dir, report);
-    std::cout << md << std::flush;
+    semloc::writeReport(out_dir, report);
+    // One summary line; the report itself is in report.md (Makefile.pipeline's
+    // `all` prints it once).
     const std::filesystem::path d(out_dir);
-    cli.report("accuracy " + std::to_string(report.metrics.accuracy) + " on " +
-               std::to_string(report.metrics.n_frames) + " frames; wrote " +
-               (d / "report.json").string() + ", " + (d / "report.md").string() + ", " +
-               (d / "confusion.svg").string());
+    char bal[32] = "";
+    if (report.metrics.balanced_accuracy)
+      std::snprintf(bal, sizeof bal, ", balanced accuracy %.4f", *report.metrics.balanced_accuracy);
+    char acc[32];
+    std::snprintf(acc, sizeof acc, "%.4f", report.metrics.accuracy);
+    cli.report("accuracy " + std::string(acc) + bal + " on " + std::to_string(report.metrics.n_frames) +
+               " frames; report: " + (d / "report.md").string() + " (report.json, confusion.svg beside it)");
   });
 }

@@ -71,13 +71,13 @@ TEST(GridReport, CsvMarkdownAndFigure) {
 
   const auto csv = lines(readText(out + "/results.csv"));
   const std::vector<std::string> expect = {
-      "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report",
-      "harris3d,shot,25,svm,0,0.600000,0.400000,,100," + g.files[0],
-      "harris3d,shot,25,knn,0,0.650000,0.450000,,100," + g.files[2],
-      "harris3d,shot,50,svm,0,0.700000,0.500000,,100," + g.files[1],
-      "harris3d,shot,50,knn,0,0.500000,0.300000,,100," + g.files[3],
-      "uniform,fpfh,25,svm,0,0.800000,0.600000,,100," + g.files[5],
-      "none,esf,0,svm,1,0.550000,0.350000,,100," + g.files[4],
+      "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap",
+      "harris3d,shot,25,svm,0,0.600000,0.400000,,100," + g.files[0] + ",",
+      "harris3d,shot,25,knn,0,0.650000,0.450000,,100," + g.files[2] + ",",
+      "harris3d,shot,50,svm,0,0.700000,0.500000,,100," + g.files[1] + ",",
+      "harris3d,shot,50,knn,0,0.500000,0.300000,,100," + g.files[3] + ",",
+      "uniform,fpfh,25,svm,0,0.800000,0.600000,,100," + g.files[5] + ",",
+      "none,esf,0,svm,1,0.550000,0.350000,,100," + g.files[4] + ",",
   };
   EXPECT_EQ(csv, expect);
 
@@ -173,4 +173,87 @@ TEST(GridReport, MissingOkListsRunsNotComputed) {
   EXPECT_NE(readText(out + "/results.csv").find("narf,shot,25,svm"), std::string::npos);
   EXPECT_NE(run(bin("grid-report") + " --missing-ok --out-dir '" + out + "' '" + gone + "'").exit_code, 0)
       << "no report at all is still an error";
+}
+
+namespace {
+
+// A report path of Makefile.pipeline's layout under runs/demo (the folders are made).
+std::string runReport(const TempDir& d, const std::string& det, const std::string& feat, int k,
+                      const std::string& cls) {
+  const std::string dir = det == "none" ? d / ("work/runs/demo/global/" + feat + "/fit-train/" + cls + "/report-test")
+                                        : d / ("work/runs/demo/" + det + "/" + feat + "/dict-train-k" +
+                                               std::to_string(k) + "/" + cls + "/report-test");
+  std::filesystem::create_directories(dir);
+  return dir + "/report.json";
+}
+
+}  // namespace
+
+TEST(GridReport, GapsAreResults) {
+  TempDir d("grid-gaps");
+  const std::string runs = d / "work/runs/demo";
+  const std::string out = d / "out";
+  // computed: us fpfh 25 svm, narf narf 25 svm
+  const std::string ok1 = runReport(d, "us", "fpfh", 25, "svm");
+  writeText(ok1, json({{"run", runInfo("us", "fpfh", 25, "svm")}, {"accuracy", 0.7}, {"balanced_accuracy", 0.6}, {"n_frames", 50}}).dump());
+  const std::string ok2 = runReport(d, "narf", "narf", 25, "svm");
+  writeText(ok2, json({{"run", runInfo("narf", "narf", 25, "svm")}, {"accuracy", 0.4}, {"n_frames", 50}}).dump());
+  // gap: the K = 200 dictionary of narf narf (cluster's --out is dictionary.h5)
+  const std::string gap = runReport(d, "narf", "narf", 200, "svm");
+  writeText(runs + "/narf/narf/dict-train-k200/dictionary.h5.gap", "132 descriptors < K = 200\n");
+  // a gap of a sibling folder (K = 100) does not mark K = 200, nor one above the run folder
+  std::filesystem::create_directories(runs + "/narf/narf/dict-train-k100");
+  writeText(runs + "/narf/narf/dict-train-k100/dictionary.h5.gap", "wrong cell\n");
+  writeText(d / "work/runs/stray.gap", "outside the run folder\n");
+  const std::string files = " '" + ok1 + "' '" + ok2 + "' '" + gap + "'";
+
+  for (const std::string opt : {"--runs-dir '" + runs + "'", std::string("")}) {
+    auto r = run(bin("grid-report") + " --gaps " + opt + " --out-dir '" + out + "'" + files);
+    EXPECT_EQ(r.exit_code, 3) << "every missing report is a gap\n" << r.output;
+    const std::string csv = readText(out + "/results.csv");
+    EXPECT_EQ(lines(csv)[0], "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap");
+    EXPECT_NE(csv.find("narf,narf,200,svm,0,,,,," + gap + ",132 descriptors < K = 200\n"), std::string::npos) << csv;
+    EXPECT_NE(csv.find("us,fpfh,25,svm,0,0.700000,0.600000,,50," + ok1 + ",\n"), std::string::npos) << csv;
+    EXPECT_EQ(csv.find("wrong cell"), std::string::npos) << csv;
+    EXPECT_EQ(csv.find("outside"), std::string::npos) << csv;
+    const std::string md = readText(out + "/results.md");
+    EXPECT_NE(md.find("| narf | narf | 200 | svm | \xE2\x80\x94 (132 descriptors < K = 200) |"), std::string::npos) << md;
+    EXPECT_EQ(md.find("could not be computed"), std::string::npos) << md;
+    EXPECT_NE(md.find("1 gaps"), std::string::npos) << md;
+    EXPECT_EQ(xmlProblem(readText(out + "/fig5.svg")), "");
+  }
+  // --missing-ok: the same tables, exit 0
+  EXPECT_EQ(run(bin("grid-report") + " --missing-ok --out-dir '" + out + "'" + files).exit_code, 0);
+
+  // a gap upstream (keypoints of narf) marks every narf cell below it
+  const std::string gap2 = runReport(d, "narf", "shot", 50, "knn");
+  writeText(runs + "/narf/keypoints-test.h5.gap", "no keypoints in frame 0003\n");
+  auto r = run(bin("grid-report") + " --gaps --runs-dir '" + runs + "' --out-dir '" + out + "'" + files + " '" + gap2 + "'");
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,50,knn,0,,,,," + gap2 + ",no keypoints in frame 0003\n"),
+            std::string::npos);
+
+  // a missing report without a gap is a failure: listed, exit 1, the tables still written
+  const std::string failed = runReport(d, "us", "shot", 25, "svm");
+  std::filesystem::remove(out + "/results.csv");
+  r = run(bin("grid-report") + " --gaps --runs-dir '" + runs + "' --out-dir '" + out + "'" + files + " '" + failed + "'");
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find(failed), std::string::npos) << "says which\n" << r.output;
+  EXPECT_NE(readText(out + "/results.md").find("1 runs could not be computed"), std::string::npos);
+  EXPECT_NE(readText(out + "/results.md").find(failed), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(out + "/results.csv"));
+  EXPECT_EQ(readText(out + "/results.csv").find("us,shot,25"), std::string::npos) << "a failure is not a result";
+}
+
+TEST(GridReport, WritesResultsCsvLast) {
+  // results.csv is Make's target: when a sibling cannot be written, it must not be there
+  for (const char* sibling : {"results.md", "fig5.svg"}) {
+    TempDir d("grid-order");
+    const Grid g = makeGrid(d);
+    const std::string out = d / "out";
+    std::filesystem::create_directories(out + "/" + sibling + "/blocker");
+    const auto res = run(bin("grid-report") + " --out-dir '" + out + "'" + joined(g.files));
+    EXPECT_NE(res.exit_code, 0) << sibling << "\n" << res.output;
+    EXPECT_FALSE(std::filesystem::exists(out + "/results.csv")) << "results.csv written before " << sibling;
+  }
 }

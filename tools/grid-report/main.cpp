@@ -1,22 +1,35 @@
 // grid-report: the whole detector x feature x K x classifier grid in one place.
 //
-//   grid-report --out-dir DIR [--reports-from LIST] [--title T] report.json...
+//   grid-report --out-dir DIR [--reports-from LIST] [--title T] [--missing-ok | --gaps]
+//               [--runs-dir RUNS] report.json...
 //
 // Reads score's report.json files (each must carry "run": {detector, feature,
 // k, classifier}) and writes
-//   DIR/results.csv  detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report
+//   DIR/results.csv  detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap
 //   DIR/results.md   the same table + SVM vs kNN comparison per (detector, feature, K)
 //   DIR/fig5.svg     accuracy against K, one line per feature, one panel per
 //                    detector (rows) x classifier (columns: svm, knn, others);
 //                    global descriptors (k = 0 or feature "esf") as dashed
 //                    horizontal lines in every panel of their classifier.
 // Rows are sorted (detector, feature, k, classifier with svm before knn), so the
-// output does not depend on the order of the inputs.
+// output does not depend on the order of the inputs. results.csv, the file Make
+// tracks, is written last.
+//
+// Gaps: with --missing-ok or --gaps, a report that does not exist is looked up
+// as a gap: a stage that fails because the data cannot support the
+// computation leaves <its output>.gap holding one line, the cause. The *.gap
+// files directly in the missing report's ancestor folders, up to the run
+// folder (--runs-dir, else the runs/<data> folder), mark its cell ("gap"
+// column; "— (cause)" in results.md). A missing report without one is a
+// failure, listed at the top of results.md. --gaps: exit 0 when every report
+// exists, 3 when the missing ones are all gaps, 1 when one is a failure (the
+// outputs are written in every case).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <map>
 #include <optional>
 #include <set>
@@ -41,6 +54,7 @@ struct Entry {
   double accuracy = 0.0;
   std::optional<double> balanced, macro_f1;
   long long n_frames = 0;
+  std::optional<std::string> gap;  // a cell that could not be computed, and why
 };
 
 int classifierRank(const std::string& c) {
@@ -136,6 +150,97 @@ Entry readEntry(const std::string& file) {
   return e;
 }
 
+
+namespace fs = std::filesystem;
+
+std::string trimmed(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
+}
+
+/// The causes in the *.gap files directly in the ancestor folders of a missing
+/// report, from the run folder down (upstream stages first), "; "-joined;
+/// nullopt when there is none. The walk stops at runs_dir when it is an
+/// ancestor, else at the folder whose parent is named "runs"; with neither,
+/// only the report's own folder is searched.
+std::optional<std::string> gapCause(const std::string& report, const std::string& runs_dir) {
+  fs::path stop = runs_dir.empty() ? fs::path() : fs::absolute(runs_dir).lexically_normal();
+  if (!stop.empty() && stop.filename().empty()) stop = stop.parent_path();  // a trailing slash
+  std::vector<fs::path> folders;
+  fs::path d = fs::absolute(report).lexically_normal().parent_path();
+  bool stop_is_ancestor = false;
+  if (!stop.empty())
+    for (fs::path p = d;; p = p.parent_path()) {
+      if (p == stop) { stop_is_ancestor = true; break; }
+      if (p == p.parent_path()) break;
+    }
+  // no run folder above the report: its own folder only
+  bool in_runs = stop_is_ancestor;
+  for (fs::path p = d; !in_runs && p != p.parent_path(); p = p.parent_path())
+    in_runs = p.parent_path().filename() == "runs";
+  for (;; d = d.parent_path()) {
+    folders.push_back(d);
+    if (!in_runs || (stop_is_ancestor ? d == stop : d.parent_path().filename() == "runs")) break;
+    if (d == d.parent_path()) break;
+  }
+  std::vector<std::string> causes;
+  for (auto it = folders.rbegin(); it != folders.rend(); ++it) {
+    std::error_code ec;
+    std::vector<fs::path> gaps;
+    for (const auto& e : fs::directory_iterator(*it, ec))
+      if (e.path().extension() == ".gap" && e.is_regular_file(ec)) gaps.push_back(e.path());
+    std::sort(gaps.begin(), gaps.end());
+    for (const auto& g : gaps) {
+      std::ifstream in(g);
+      std::string line;
+      std::getline(in, line);
+      line = trimmed(line);
+      causes.push_back(line.empty() ? g.filename().string() + " (no cause given)" : line);
+    }
+  }
+  if (causes.empty()) return std::nullopt;
+  std::string out;
+  for (const auto& c : causes) out += (out.empty() ? "" : "; ") + c;
+  return out;
+}
+
+/// The run of a report Makefile.pipeline did not manage to write, from its path
+/// (docs/pipeline.md): <det>/<feat>/dict-<train>-k<K>/<cls>/report-<test>/report.json
+/// or global/<feat>/fit-<train>/<cls>/report-<test>/report.json.
+Entry entryFromPath(const std::string& file) {
+  Entry e;
+  e.file = file;
+  std::vector<std::string> parts;
+  for (const auto& p : fs::path(file).lexically_normal()) parts.push_back(p.string());
+  const std::size_t n = parts.size();
+  if (n >= 6 && parts[n - 2].rfind("report-", 0) == 0) {
+    e.classifier = parts[n - 3];
+    const std::string& fit = parts[n - 4];
+    e.feature = parts[n - 5];
+    const auto kpos = fit.rfind("-k");
+    if (fit.rfind("fit-", 0) == 0 && parts[n - 6] == "global") {
+      e.global = true;
+      e.detector = "none";
+      return e;
+    }
+    if (fit.rfind("dict-", 0) == 0 && kpos != std::string::npos) {
+      try {
+        e.k = std::stoll(fit.substr(kpos + 2));
+        e.detector = parts[n - 6];
+        e.global = lower(e.feature) == "esf";
+        return e;
+      } catch (const std::exception&) {
+      }
+    }
+  }
+  e = Entry{};  // not a pipeline path: the file names the cell
+  e.file = file;
+  e.detector = "?";
+  e.feature = file;
+  return e;
+}
+
 bool entryLess(const Entry& a, const Entry& b) {
   if (a.global != b.global) return !a.global;  // local results first
   if (a.detector != b.detector) return a.detector < b.detector;
@@ -150,7 +255,8 @@ std::string fixed(double v, int d = 4) {
   return buf;
 }
 
-const char* kDash = "\xE2\x80\x93";  // "–"
+const char* kDash = "\xE2\x80\x93";    // "–"
+const char* kEmDash = "\xE2\x80\x94";  // "—"
 
 std::string csvField(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
@@ -171,33 +277,42 @@ std::string mdCell(const std::string& s) {
 std::string kText(const Entry& e) { return e.global ? "global" : std::to_string(e.k); }
 
 std::string resultsCsv(const std::vector<Entry>& es) {
-  std::string s = "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report\n";
+  std::string s =
+      "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap\n";
   for (const auto& e : es) {
     s += csvField(e.detector) + "," + csvField(e.feature) + "," + std::to_string(e.k) + "," +
-         csvField(e.classifier) + "," + (e.global ? "1" : "0") + "," + fixed(e.accuracy, 6) + "," +
-         (e.balanced ? fixed(*e.balanced, 6) : "") + "," + (e.macro_f1 ? fixed(*e.macro_f1, 6) : "") +
-         "," + std::to_string(e.n_frames) + "," + csvField(e.file) + "\n";
+         csvField(e.classifier) + "," + (e.global ? "1" : "0") + ",";
+    if (e.gap)
+      s += ",,,," + csvField(e.file) + "," + csvField(*e.gap) + "\n";
+    else
+      s += fixed(e.accuracy, 6) + "," + (e.balanced ? fixed(*e.balanced, 6) : "") + "," +
+           (e.macro_f1 ? fixed(*e.macro_f1, 6) : "") + "," + std::to_string(e.n_frames) + "," +
+           csvField(e.file) + ",\n";
   }
   return s;
 }
 
-std::string resultsMd(const std::vector<Entry>& es, const std::string& title,
+std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>& es, const std::string& title,
                       const std::vector<std::string>& missing) {
-  std::string s = "# " + mdCell(title) + "\n\n" + std::to_string(es.size()) +
-                  " runs. K = dictionary size (\"global\": a global descriptor, no dictionary).\n\n";
+  const std::size_t gaps = cells.size() - es.size();
+  std::string s = "# " + mdCell(title) + "\n\n" + std::to_string(es.size()) + " runs" +
+                  (gaps ? ", " + std::to_string(gaps) + " gaps (runs the data cannot support; the cause is in the table)"
+                        : std::string()) +
+                  ". K = dictionary size (\"global\": a global descriptor, no dictionary).\n\n";
   if (!missing.empty()) {
     s += "**" + std::to_string(missing.size()) +
-         " runs could not be computed** (their stage failed; the make log says why, e.g. fewer descriptors "
-         "than K):\n\n";
+         " runs could not be computed** (their stage failed without leaving a .gap file with the cause; the "
+         "make log says why):\n\n";
     for (const auto& m : missing) s += "- `" + m + "`\n";
     s += "\n";
   }
   s += "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |\n"
        "|---|---|---:|---|---:|---:|\n";
-  for (const auto& e : es)
+  for (const auto& e : cells)
     s += "| " + mdCell(e.detector) + " | " + mdCell(e.feature) + " | " + kText(e) + " | " +
-         mdCell(e.classifier) + " | " + fixed(e.accuracy) + " | " +
-         (e.balanced ? fixed(*e.balanced) : kDash) + " |\n";
+         mdCell(e.classifier) + " | " +
+         (e.gap ? std::string(kEmDash) + " (" + mdCell(*e.gap) + ")" : fixed(e.accuracy)) + " | " +
+         (e.balanced && !e.gap ? fixed(*e.balanced) : kDash) + " |\n";
 
   const auto best = std::max_element(es.begin(), es.end(), [](const Entry& a, const Entry& b) {
     return a.accuracy < b.accuracy;
@@ -415,28 +530,48 @@ int main(int argc, char** argv) {
                        "text file with one report.json path per line (blank lines and # comments skipped)");
   cli.app().add_option("--title", title, "title of results.md and fig5.svg")->capture_default_str();
   cli.app().add_option("reports", reports, "report.json files written by score");
-  bool missing_ok = false;
+  bool missing_ok = false, gaps_mode = false;
+  std::string runs_dir;
   cli.app().add_flag("--missing-ok", missing_ok,
-                     "list report files that do not exist as runs not computed instead of failing");
-  return cli.run(argc, argv, [&] {
+                     "a report file that does not exist is a gap (when a .gap file gives its cause) or a run "
+                     "not computed, instead of an error");
+  cli.app().add_flag("--gaps", gaps_mode,
+                     "as --missing-ok, and exit 3 when every missing report is a gap, 1 when one is not "
+                     "(0: none missing)");
+  cli.app().add_option("--runs-dir", runs_dir,
+                       "the run folder (runs/<data>): how far up from a missing report to look for .gap files "
+                       "(default: up to the folder in runs/)");
+  bool only_gaps = false;
+  const int rc = cli.run(argc, argv, [&] {
+    if (gaps_mode) missing_ok = true;
     std::vector<std::string> files = reports;
     if (!list.empty()) {
       const auto more = readList(list);
       files.insert(files.end(), more.begin(), more.end());
     }
     if (files.empty()) throw Error("grid-report: no report files (give paths or --reports-from)");
-    std::vector<Entry> es;
+    std::vector<Entry> es, gaps;
     std::vector<std::string> missing;
     for (const auto& f : files) {
-      if (missing_ok && !std::filesystem::exists(f))
-        missing.push_back(f);
-      else
+      if (missing_ok && !std::filesystem::exists(f)) {
+        if (auto cause = gapCause(f, runs_dir)) {
+          Entry g = entryFromPath(f);
+          g.gap = *cause;
+          gaps.push_back(std::move(g));
+        } else {
+          missing.push_back(f);
+        }
+      } else {
         es.push_back(readEntry(f));
+      }
     }
     if (es.empty()) throw Error("grid-report: none of the " + std::to_string(files.size()) + " reports exists");
+    std::vector<Entry> cells = es;
+    cells.insert(cells.end(), gaps.begin(), gaps.end());
     std::sort(es.begin(), es.end(), entryLess);
-    for (std::size_t i = 1; i < es.size(); ++i) {
-      const Entry &a = es[i - 1], &b = es[i];
+    std::sort(cells.begin(), cells.end(), entryLess);
+    for (std::size_t i = 1; i < cells.size(); ++i) {
+      const Entry &a = cells[i - 1], &b = cells[i];
       if (a.global == b.global && a.detector == b.detector && a.feature == b.feature && a.k == b.k &&
           a.classifier == b.classifier)
         fail(b.file, "same run (" + b.detector + ", " + b.feature + ", k = " + std::to_string(b.k) +
@@ -446,11 +581,23 @@ int main(int argc, char** argv) {
     std::filesystem::create_directories(out_dir, ec);
     if (ec) fail(out_dir, "cannot create the output folder: " + ec.message());
     const std::filesystem::path d(out_dir);
-    semloc::writeFileAtomic((d / "results.csv").string(), resultsCsv(es));
-    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(es, title, missing));
+    // results.csv is Make's target: last, so that an interruption never leaves
+    // it newer than a missing results.md or fig5.svg
+    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(cells, es, title, missing));
     semloc::writeFileAtomic((d / "fig5.svg").string(), fig5(es, title));
-    cli.report("wrote " + (d / "results.csv").string() + ", " + (d / "results.md").string() + ", " +
-               (d / "fig5.svg").string() + " from " + std::to_string(es.size()) + " reports" +
+    semloc::writeFileAtomic((d / "results.csv").string(), resultsCsv(cells));
+    cli.report("wrote " + (d / "results.md").string() + ", " + (d / "fig5.svg").string() + ", " +
+               (d / "results.csv").string() + " from " + std::to_string(es.size()) + " reports" +
+               (gaps.empty() ? "" : ", " + std::to_string(gaps.size()) + " gaps") +
                (missing.empty() ? "" : ", " + std::to_string(missing.size()) + " runs not computed"));
+    for (const auto& g : gaps) std::cout << "grid-report: gap: " << g.file << ": " << *g.gap << "\n";
+    if (!missing.empty()) {
+      std::cerr << "grid-report: " << missing.size() << " runs failed without a .gap file giving the cause:\n";
+      for (const auto& m : missing) std::cerr << "  " << m << "\n";
+    }
+    if (gaps_mode && !missing.empty()) throw Error(std::to_string(missing.size()) +
+                                                   " runs failed (not gaps)");
+    only_gaps = gaps_mode && !gaps.empty();
   });
+  return rc == 0 && only_gaps ? 3 : rc;
 }

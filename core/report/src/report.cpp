@@ -309,9 +309,11 @@ std::string writeReport(const std::string& dir, const Report& r) {
   if (ec) fail(dir, "cannot create the output folder: " + ec.message());
   const std::string md = reportMarkdown(r);
   const std::filesystem::path d(dir);
-  writeFileAtomic((d / "report.json").string(), reportJson(r).dump(2) + "\n");
+  // report.json is Make's target: written last, so that an interruption never
+  // leaves it newer than a missing report.md or confusion.svg.
   writeFileAtomic((d / "report.md").string(), md);
   writeFileAtomic((d / "confusion.svg").string(), confusionSvg(r));
+  writeFileAtomic((d / "report.json").string(), reportJson(r).dump(2) + "\n");
   return md;
 }
 

@@ -192,8 +192,9 @@ TEST(ScoreStage, WritesReportFromPredictionsFile) {
                                 "--run-info '{\"detector\":\"harris3d\",\"feature\":\"shot\",\"k\":50,"
                                 "\"classifier\":\"svm\"}'"));
   ASSERT_EQ(res.exit_code, 0) << res.output;
-  // the Markdown table goes to stdout as well
-  EXPECT_NE(res.output.find("| HA | Hall | 2 | 3 | 0.6667 | 1.0000 | 0.8000 |"), std::string::npos) << res.output;
+  // stdout: one line with the accuracy and where the report is (make prints the report itself)
+  EXPECT_NE(res.output.find("score: accuracy 0.6667"), std::string::npos) << res.output;
+  EXPECT_NE(readText(out + "/report.md").find("| HA | Hall | 2 | 3 | 0.6667 | 1.0000 | 0.8000 |"), std::string::npos);
 
   const Json j = Json::parse(readText(out + "/report.json"));
   EXPECT_NEAR(j.at("accuracy").get<double>(), 4.0 / 6.0, 1e-12);

@@ -42,8 +42,9 @@ Json reportJson(const Report& r);
 std::string reportMarkdown(const Report& r);
 std::string confusionSvg(const Report& r);
 
-/// Writes dir/report.json, dir/report.md, dir/confusion.svg (each atomically;
-/// dir is created). Returns the Markdown.
+/// Writes dir/report.md, dir/confusion.svg and then dir/report.json (each
+/// atomically; dir is created): report.json, the file Make tracks, comes last.
+/// Returns the Markdown.
 std::string writeReport(const std::string& dir, const Report& r);
 
 }  // namespace semloc
