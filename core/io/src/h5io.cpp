@@ -147,6 +147,8 @@ bool digestMatches(const H5::DataSet& ds, const std::vector<std::string>& v) {
 }
 
 constexpr const char* kStringsDamaged = "damaged data (checksum mismatch of its strings)";
+constexpr const char* kOldStrings =
+    "variable-length strings: written by a semloc before schema 3 (or damaged); rerun the stage that wrote it";
 
 /// A fixed-length UTF-8 string type of n bytes (at least 1), NUL-padded.
 H5::StrType fixedString(std::size_t n) {
@@ -321,7 +323,8 @@ void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
     if (sp.getSimpleExtentNdims() != 1) fail(name, "expected a 1-D string array");
     hsize_t n = 0;
     sp.getSimpleExtentDims(&n);
-    if (!ds.getStrType().isVariableStr()) {
+    if (ds.getStrType().isVariableStr()) fail(name, kOldStrings);
+    {
       const std::size_t width = ds.getStrType().getSize();
       if (width == 0 || (n > 0 && width > (std::size_t{1} << 40) / n)) fail(name, "damaged string type");
       std::vector<char> buf(n * width);
@@ -662,14 +665,9 @@ std::string H5Group::attrString(const std::string& name) const {
     H5::Attribute a = g_.openAttribute(name);
     if (a.getTypeClass() != H5T_STRING) fail("@" + name, "expected a string attribute");
     H5::StrType t = a.getStrType();
-    if (t.isVariableStr()) {  // files of before: read through the C API, a NULL string is damage
-      char* p = nullptr;
-      auto mt = vlenString();
-      if (H5Aread(a.getId(), mt.getId(), &p) < 0 || p == nullptr) fail("@" + name, "damaged string attribute");
-      std::string out(p);
-      H5free_memory(p);
-      return out;
-    }
+    // Variable-length strings (schema 2 files) live in HDF5's unchecked global
+    // heap, which HDF5 1.10 reads past its end when damaged: not read at all.
+    if (t.isVariableStr()) fail("@" + name, kOldStrings);
     const std::size_t width = t.getSize();
     if (width == 0 || width > (std::size_t{1} << 30)) fail("@" + name, "damaged string attribute");
     std::vector<char> buf(width);

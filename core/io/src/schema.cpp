@@ -30,9 +30,9 @@ Provenance readProvenance(const H5Group& root, const char* expected_kind) {
   if (kind != expected_kind)
     semloc::fail(root.file(), "is a '" + kind + "' artifact, expected '" + expected_kind + "'");
   auto version = root.attrInt(schema::kSchema);
-  if (version != schema::kSchemaVersion && version != 2)  // 2: the same, strings variable-length
-    semloc::fail(root.file(), "schema version " + std::to_string(version) + ", this semloc reads 2 and " +
-                                  std::to_string(schema::kSchemaVersion));
+  if (version != schema::kSchemaVersion)
+    semloc::fail(root.file(), "schema version " + std::to_string(version) + ", this semloc reads " +
+                                  std::to_string(schema::kSchemaVersion) + ": rerun the stage that wrote it");
   Provenance p;
   p.stage = root.attrString(schema::kStage);
   p.version = root.attrString(schema::kVersion);
