@@ -120,7 +120,7 @@ TEST(Stages, DescribeClusterEncodeErrors) {
   ds.dropped = {0};
   semloc::writeDescriptors(d / "d.h5", ds);
   expectFailsNaming(bin("cluster") + " --descriptors " + (d / "d.h5") + " -k 5 --out " + out, d / "d.h5", out,
-                    "fewer than k = 5");
+                    "2 descriptors < K = 5");  // a gap: exit 3, the cause in <out>.gap
 }
 
 // Progress: under a pipe (not a terminal) plain lines every ~10 % and a final
