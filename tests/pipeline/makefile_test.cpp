@@ -19,21 +19,13 @@ namespace {
 
 const char* kDemo = "--width 96 --height 72 --frames 60 --seed 3";
 
-std::string makeCmd(const TempDir& d, const std::string& args) {
-  return "cd " + d.path().string() + " && make -f " + sourceDir() + "/Makefile.pipeline BUILD=" +
-         fs::path(SEMLOC_BIN_DIR).parent_path().string() + " SEMLOC_BUILD=0 WORK=work DEMO_OPTS='" + kDemo +
-         "' " + args;
-}
+std::string makeCmd(const TempDir& d, const std::string& args) { return makePipeline(d, kDemo, "" + args); }
 
 /// Stage executables a `make -n` would run, in order.
 std::vector<std::string> plannedStages(const TempDir& d, const std::string& args) {
   auto r = run(makeCmd(d, "-n " + args));
   EXPECT_EQ(r.exit_code, 0) << r.output;
-  std::vector<std::string> out;
-  std::regex re("/bin/([a-z-]+) ");
-  for (std::sregex_iterator it(r.output.begin(), r.output.end(), re), end; it != end; ++it)
-    out.push_back((*it)[1]);
-  return out;
+  return stagesPlanned(r.output);
 }
 
 std::map<std::string, fs::file_time_type> mtimes(const fs::path& root) {

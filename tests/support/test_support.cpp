@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <stdexcept>
 #include <sys/wait.h>
@@ -111,6 +112,19 @@ std::size_t countOf(const std::string& s, const std::string& what) {
   std::size_t n = 0;
   for (auto p = s.find(what); p != std::string::npos; p = s.find(what, p + 1)) ++n;
   return n;
+}
+
+std::string makePipeline(const TempDir& d, const std::string& demo_opts, const std::string& args) {
+  return "cd " + d.path().string() + " && make -f " + sourceDir() + "/Makefile.pipeline BUILD=" +
+         fs::path(SEMLOC_BIN_DIR).parent_path().string() + " SEMLOC_BUILD=0 WORK=work DEMO_OPTS='" + demo_opts +
+         "' " + args;
+}
+
+std::vector<std::string> stagesPlanned(const std::string& out) {
+  std::vector<std::string> stages;
+  static const std::regex re("/bin/([a-z-]+) ");
+  for (std::sregex_iterator it(out.begin(), out.end(), re), end; it != end; ++it) stages.push_back((*it)[1]);
+  return stages;
 }
 
 }  // namespace semloc::test

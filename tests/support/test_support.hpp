@@ -41,6 +41,11 @@ bool sameBytes(const std::string& a, const std::string& b);
 /// Tag balance of an XML/SVG text: "" when every opened element is closed in
 /// order with no stray '<' or '&', else what is wrong.
 std::string xmlProblem(const std::string& s);
+/// `cd DIR && make -f <repo>/Makefile.pipeline` with the built executables
+/// (SEMLOC_BUILD=0), WORK=work, the given demo building (synth options) and ARGS.
+std::string makePipeline(const TempDir& d, const std::string& demo_opts, const std::string& args);
+/// The stage executables a `make -n` printed, in order.
+std::vector<std::string> stagesPlanned(const std::string& make_dry_run_output);
 /// Occurrences of `what` in `s`.
 std::size_t countOf(const std::string& s, const std::string& what);
 
