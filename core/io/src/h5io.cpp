@@ -169,12 +169,6 @@ std::vector<std::string> splitFixed(const std::vector<char>& buf, std::size_t si
   return v;
 }
 
-H5::StrType vlenString() {
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  t.setCset(H5T_CSET_UTF8);
-  return t;
-}
-
 /// Dataset creation properties: no timestamps, so equal content = equal bytes.
 H5::DSetCreatPropList datasetProps() {
   H5::DSetCreatPropList p;
@@ -186,10 +180,6 @@ H5::DSetCreatPropList datasetProps() {
 /// checksum does not match (damaged bytes) or a truncated file.
 std::string damaged(const H5::Exception& e) {
   return "cannot read dataset: damaged data (checksum mismatch or truncated file; " + e.getDetailMsg() + ")";
-}
-
-H5::DataSpace simpleSpace(const std::vector<hsize_t>& dims) {
-  return H5::DataSpace(static_cast<int>(dims.size()), dims.data());
 }
 
 }  // namespace
@@ -324,24 +314,12 @@ void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
     hsize_t n = 0;
     sp.getSimpleExtentDims(&n);
     if (ds.getStrType().isVariableStr()) fail(name, kOldStrings);
-    {
-      const std::size_t width = ds.getStrType().getSize();
-      if (width == 0 || (n > 0 && width > (std::size_t{1} << 40) / n)) fail(name, "damaged string type");
-      std::vector<char> buf(n * width);
-      auto t = fixedString(width);
-      if (n > 0) ds.read(buf.data(), t);
-      v = splitFixed(buf, width, n);
-      if (!digestMatches(ds, v)) fail(name, kStringsDamaged);
-      return;
-    }
-    auto t = vlenString();
-    std::vector<char*> ptrs(n, nullptr);
-    v.clear();
-    if (n > 0) {
-      ds.read(ptrs.data(), t);
-      for (char* p : ptrs) v.emplace_back(p ? p : "");
-      H5Dvlen_reclaim(t.getId(), sp.getId(), H5P_DEFAULT, ptrs.data());
-    }
+    const std::size_t width = ds.getStrType().getSize();
+    if (width == 0 || (n > 0 && width > (std::size_t{1} << 40) / n)) fail(name, "damaged string type");
+    std::vector<char> buf(n * width);
+    auto t = fixedString(width);
+    if (n > 0) ds.read(buf.data(), t);
+    v = splitFixed(buf, width, n);
     if (!digestMatches(ds, v)) fail(name, kStringsDamaged);
   } catch (const H5::Exception& e) {
     fail(name, "cannot read strings (" + e.getDetailMsg() + ")");
@@ -349,23 +327,12 @@ void H5Group::read(const std::string& name, std::vector<std::string>& v) const {
 }
 
 std::string H5Group::readString(const std::string& name) const {
-  if (!has(name)) fail(name, "missing dataset");
-  if (dims(name).size() == 1) {  // a one-string array (older files: a scalar variable-length string)
-    std::vector<std::string> v;
-    read(name, v);
-    if (v.size() != 1) fail(name, "expected one string");
-    return v[0];
-  }
-  try {
-    H5::DataSet ds = g_.openDataSet(name);
-    if (ds.getTypeClass() != H5T_STRING) fail(name, "expected a string");
-    std::string out;
-    ds.read(out, ds.getStrType());
-    if (!digestMatches(ds, {out})) fail(name, kStringsDamaged);
-    return out;
-  } catch (const H5::Exception& e) {
-    fail(name, "cannot read string (" + e.getDetailMsg() + ")");
-  }
+  // a one-string array: read() refuses variable-length strings (and so any
+  // scalar one of older files) before HDF5 reads its unchecked global heap
+  std::vector<std::string> v;
+  read(name, v);
+  if (v.size() != 1) fail(name, "expected one string");
+  return v[0];
 }
 
 std::vector<hsize_t> H5Group::dims(const std::string& name) const {
