@@ -1,4 +1,6 @@
-// validate: stratified k-fold cross-validation within one sequence -> validation.json
+// validate: k-fold cross-validation within one sequence -> validation.json
+// Folds: --split blocks (default; contiguous runs of frames, see
+// semloc/validation.hpp for why) or --split random (stratified, seeded).
 #include <filesystem>
 #include <iostream>
 #include <optional>
@@ -14,18 +16,29 @@
 
 int main(int argc, char** argv) {
   semloc::StageCli cli("validate",
-                       "k-fold cross-validation of a classifier within one labelled sequence (stratified, "
-                       "seeded folds): per-fold and mean accuracy and balanced accuracy");
-  std::string histograms, classifier, out;
+                       "k-fold cross-validation of a classifier within one labelled sequence: per-fold and mean "
+                       "accuracy and balanced accuracy. The folds are contiguous blocks of frames by default: "
+                       "neighbouring frames of a walk are near duplicates, so random folds leak them into training "
+                       "and overstate accuracy (--split random gives stratified, seeded folds)");
+  std::string histograms, classifier, out, split = "blocks";
   int folds = 5;
   std::uint64_t seed = 1;
   cli.app().add_option("--histograms", histograms, "histograms artifact (.h5) of one labelled sequence")->required();
   cli.app().add_option("--classifier", classifier, "classifier plug-in (see below)")->required();
   auto& params = cli.paramOption("--param", "classifier parameter KEY=VALUE (repeatable; see below)");
   cli.app().add_option("--folds", folds, "number of folds (>= 2)")->capture_default_str();
-  auto* seed_opt = cli.app()
-                       .add_option("--seed", seed, "seed of the folds (when given, also the classifier's seed parameter)")
-                       ->capture_default_str();
+  cli.app()
+      .add_option("--split", split,
+                  "folds: blocks (contiguous runs of frames in sequence order, fold of frame i = "
+                  "floor(i * folds / n)) | random (stratified by class, seeded by --seed); the svm's own grid-search "
+                  "folds are its --param cv_split")
+      ->check(CLI::IsMember({"blocks", "random"}))
+      ->capture_default_str();
+  auto* seed_opt =
+      cli.app()
+          .add_option("--seed", seed,
+                      "seed of the folds with --split random (when given, also the classifier's seed parameter)")
+          ->capture_default_str();
   cli.app().add_option("--out", out, "validation report (.json) to write")->required();
   cli.threadsOption();
   cli.app().footer("Classifiers and their --param KEY=VALUE (default):\n" +
@@ -39,7 +52,7 @@ int main(int argc, char** argv) {
     semloc::ValidationResult r;
     try {
       r = semloc::crossValidate(h.histograms, h.frames.label, static_cast<int>(h.classes.size()), classifier, p,
-                                folds, seed);
+                                folds, split, seed);
     } catch (const semloc::Error& e) {
       semloc::fail(histograms, e.what());
     }
@@ -57,7 +70,7 @@ int main(int argc, char** argv) {
                  ", balanced accuracy " + std::to_string(r.fold[f].balanced_accuracy));
     cli.report("mean accuracy " + std::to_string(r.mean_accuracy) + " (std " + std::to_string(r.std_accuracy) +
                "), mean balanced accuracy " + std::to_string(r.mean_balanced_accuracy) + " over " +
-               std::to_string(folds) + " folds");
+               std::to_string(folds) + " folds (" + split + ")");
     cli.report("wrote " + out);
   });
 }

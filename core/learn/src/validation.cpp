@@ -1,5 +1,6 @@
 #include "semloc/validation.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <string>
@@ -8,20 +9,29 @@
 #include "semloc/registry.hpp"
 
 namespace semloc {
+namespace {
 
-std::vector<int> stratifiedFolds(const std::vector<std::int32_t>& y, int n_classes, int folds,
-                                 std::uint64_t seed) {
+void checkFoldCount(std::size_t n, int folds) {
   if (folds < 2) throw Error("folds: need at least 2 folds, got " + std::to_string(folds));
-  if (static_cast<std::size_t>(folds) > y.size())
-    throw Error("folds: " + std::to_string(folds) + " folds but only " + std::to_string(y.size()) +
-                " samples");
-  std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(std::max(n_classes, 0)));
-  for (std::size_t i = 0; i < y.size(); ++i) {
+  if (static_cast<std::size_t>(folds) > n)
+    throw Error("folds: " + std::to_string(folds) + " folds but only " + std::to_string(n) + " samples");
+}
+
+void checkLabels(const std::vector<std::int32_t>& y, int n_classes) {
+  for (std::size_t i = 0; i < y.size(); ++i)
     if (y[i] < 0 || y[i] >= n_classes)
       throw Error("folds: sample " + std::to_string(i) + " has label " + std::to_string(y[i]) +
                   " outside [0, " + std::to_string(n_classes) + ")");
-    members[static_cast<std::size_t>(y[i])].push_back(i);
-  }
+}
+
+}  // namespace
+
+std::vector<int> stratifiedFolds(const std::vector<std::int32_t>& y, int n_classes, int folds,
+                                 std::uint64_t seed) {
+  checkFoldCount(y.size(), folds);
+  checkLabels(y, n_classes);
+  std::vector<std::vector<std::size_t>> members(static_cast<std::size_t>(std::max(n_classes, 0)));
+  for (std::size_t i = 0; i < y.size(); ++i) members[static_cast<std::size_t>(y[i])].push_back(i);
   std::mt19937_64 rng(seed);
   std::vector<int> fold(y.size(), -1);
   std::size_t next = 0;
@@ -38,6 +48,29 @@ std::vector<int> stratifiedFolds(const std::vector<std::int32_t>& y, int n_class
   return fold;
 }
 
+std::vector<int> blockFolds(std::size_t n, int folds) {
+  checkFoldCount(n, folds);
+  std::vector<int> fold(n);
+  const auto f = static_cast<unsigned long long>(folds);
+  for (std::size_t i = 0; i < n; ++i)
+    fold[i] = static_cast<int>(static_cast<unsigned long long>(i) * f / static_cast<unsigned long long>(n));
+  return fold;
+}
+
+void checkFoldSplit(const std::string& split, const std::string& what) {
+  if (split != "blocks" && split != "random")
+    throw Error(what + " '" + split + "' is not one of blocks, random");
+}
+
+std::vector<int> makeFolds(const std::vector<std::int32_t>& y, int n_classes, int folds, const std::string& split,
+                           std::uint64_t seed) {
+  checkFoldSplit(split, "folds: split");
+  if (split == "random") return stratifiedFolds(y, n_classes, folds, seed);
+  checkFoldCount(y.size(), folds);
+  checkLabels(y, n_classes);
+  return blockFolds(y.size(), folds);
+}
+
 Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows) {
   Matrix out;
   out.rows = rows.size();
@@ -52,29 +85,38 @@ Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows) {
 
 ValidationResult crossValidate(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes,
                                const std::string& classifier, const Params& params, int folds,
-                               std::uint64_t seed) {
+                               const std::string& split, std::uint64_t seed) {
   if (x.rows != y.size())
     throw Error("validate: " + std::to_string(x.rows) + " rows but " + std::to_string(y.size()) + " labels");
   const auto& info = ClassifierRegistry::instance().get(classifier);
-  const auto fold = stratifiedFolds(y, n_classes, folds, seed);
+  const auto fold = makeFolds(y, n_classes, folds, split, seed);
 
   ValidationResult r;
   r.classifier = classifier;
   r.params = params.json();
   r.folds = folds;
+  r.split = split;
   r.seed = seed;
   std::vector<std::int32_t> pooled(y.size(), -1);
   for (int f = 0; f < folds; ++f) {
     std::vector<std::size_t> train, test;
     for (std::size_t i = 0; i < y.size(); ++i) (fold[i] == f ? test : train).push_back(i);
     std::vector<std::int32_t> ytrain, ytest;
-    for (auto i : train) ytrain.push_back(y[i]);
+    std::vector<char> seen(static_cast<std::size_t>(n_classes), 0);
+    for (auto i : train) {
+      ytrain.push_back(y[i]);
+      seen[static_cast<std::size_t>(y[i])] = 1;
+    }
     for (auto i : test) ytest.push_back(y[i]);
+    // With "blocks" the training part may lack classes: the classifier still
+    // gets the full n_classes (scores keep one column per class).
     auto c = info.make(params);
     try {
       c->fit(selectRows(x, train), ytrain, n_classes);
     } catch (const Error& e) {
-      throw Error("fold " + std::to_string(f) + ": " + e.what());
+      const auto present = std::count(seen.begin(), seen.end(), char{1});
+      throw Error("fold " + std::to_string(f) + " (" + split + ", training part holds " + std::to_string(present) +
+                  " of " + std::to_string(n_classes) + " classes): " + e.what());
     }
     auto pred = c->predict(selectRows(x, test));
     for (std::size_t k = 0; k < test.size(); ++k) pooled[test[k]] = pred.label[k];
@@ -106,6 +148,7 @@ Json ValidationResult::toJson(const ClassList& classes) const {
   j["classifier"] = classifier;
   j["params"] = params;
   j["folds"] = folds;
+  j["split"] = split;
   j["seed"] = seed;
   j["n_frames"] = pooled.n_frames;
   j["classes"] = classes.code;

@@ -3,12 +3,22 @@
 //   gamma   = gamma_scale / mean chi2 over all training pairs i < j (label-free; 1/mean := 1 if mean = 0)
 //
 // C and gamma_scale: with cv_folds >= 2, every (C, gamma_scale) of c_grid x
-// gamma_scale_grid is scored by stratified cv_folds-fold cross-validation on
-// the training set (folds from stratifiedFolds(y, n, cv_folds, seed)), by plain
-// accuracy of the held-out predictions. The best wins; ties go to the smaller
+// gamma_scale_grid is scored by cv_folds-fold cross-validation on the training
+// set, by plain accuracy of the held-out predictions (all n rows pooled). The
+// folds are makeFolds(y, n, cv_folds, cv_split, seed) (validation.hpp):
+//   cv_split=blocks (default): cv_folds contiguous blocks of the training rows
+//     in their given order, fold of row i = floor(i * cv_folds / n_rows); seed
+//     unused. The rows are frames of a walk, neighbours near duplicates, so
+//     random folds leak (CV accuracy ~1 whatever C and gamma); blocks do not.
+//   cv_split=random: stratifiedFolds(y, n, cv_folds, seed), as before blocks.
+// A fold's training part may then lack classes (never predicted in that fold;
+// its held-out rows of them count as errors); a training part of a single
+// class predicts that class. The best wins; ties go to the smaller
 // C, then to the gamma_scale nearest 1 (|log gamma_scale|), then the smaller
 // gamma_scale. cv_folds = 0 uses the given C and gamma_scale. The mean chi2 is
 // computed once from all training rows, so every fold shares one kernel.
+// fit_info "cv": {folds, split, seed, metric, grid: [{C, gamma_scale, gamma,
+// accuracy}]}, and "cv_accuracy" (the best).
 //
 // Saved in /model: libsvm_model (string: libsvm's own model text, the SVs
 // renumbered 1..n_sv), support_vectors float32[n_sv, dim] (the training rows
@@ -134,6 +144,7 @@ class KernelRows {
 struct Options {
   double C = 10.0, gamma_scale = 1.0, eps = 1e-3;
   int cv_folds = 5;
+  std::string cv_split = "blocks";
   std::vector<double> c_grid, gamma_grid;
   bool balanced = false, probability = false;
   std::uint64_t seed = 1;
@@ -196,6 +207,8 @@ class Svm final : public Classifier {
     o_.gamma_scale = params.num("gamma_scale");
     o_.eps = params.num("eps");
     o_.cv_folds = static_cast<int>(params.integer("cv_folds"));
+    o_.cv_split = params.str("cv_split");
+    checkFoldSplit(o_.cv_split, "classifier svm: cv_split");
     o_.c_grid = parseGrid(params.str("c_grid"), "c_grid");
     o_.gamma_grid = parseGrid(params.str("gamma_scale_grid"), "gamma_scale_grid");
     const auto cw = params.str("class_weight");
@@ -224,7 +237,7 @@ class Svm final : public Classifier {
     info_ = Json::object();
     double C = o_.C, gscale = o_.gamma_scale;
     if (o_.cv_folds >= 2) {
-      const auto fold = stratifiedFolds(y, n_classes, o_.cv_folds, o_.seed);
+      const auto fold = makeFolds(y, n_classes, o_.cv_folds, o_.cv_split, o_.seed);
       Json grid = Json::array();
       double best_acc = -1.0;
       for (double g : o_.gamma_grid) {
@@ -257,7 +270,11 @@ class Svm final : public Classifier {
           }
         }
       }
-      info_["cv"] = {{"folds", o_.cv_folds}, {"seed", o_.seed}, {"metric", "accuracy"}, {"grid", grid}};
+      info_["cv"] = {{"folds", o_.cv_folds},
+                     {"split", o_.cv_split},
+                     {"seed", o_.seed},
+                     {"metric", "accuracy"},
+                     {"grid", grid}};
       info_["cv_accuracy"] = best_acc;
     }
     C_ = C;
@@ -462,17 +479,23 @@ class Svm final : public Classifier {
 SEMLOC_REGISTER(Classifier,
                 {"svm",
                  "libsvm C-SVC, one-vs-one, precomputed kernel exp(-gamma*chi2); gamma = gamma_scale / mean "
-                 "training chi2; C and gamma_scale by stratified k-fold CV over a grid (ties: smaller C, then "
+                 "training chi2; C and gamma_scale by k-fold CV over a grid, folds = contiguous blocks of the "
+                 "training rows (frame order) or stratified random (cv_split) (ties: smaller C, then "
                  "gamma_scale nearest 1)",
                  {{"C", 10.0, "soft-margin C, used when cv_folds=0"},
                   {"gamma_scale", 1.0, "gamma multiplier (gamma = gamma_scale / mean chi2), used when cv_folds=0"},
                   {"cv_folds", 5, "folds of the grid search on the training set; 0 = no search"},
+                  {"cv_split", "blocks",
+                   "folds of the grid search: blocks (contiguous runs of frames, as neighbouring frames are near "
+                   "duplicates) | random (stratified, seeded)"},
                   {"c_grid", "0.1,1,10,100,1000", "comma-separated C values searched"},
                   {"gamma_scale_grid", "0.25,0.5,1,2,4", "comma-separated gamma_scale values searched"},
                   {"class_weight", "none", "none | balanced (C_c = C * n / (n_present_classes * n_c))"},
                   {"probability", false, "libsvm probability estimates as scores (else one-vs-one votes)"},
                   {"eps", 0.001, "libsvm stopping tolerance (svm-train -e)"},
-                  {"seed", 1, "seed of the CV folds and of libsvm's probability CV; train/validate --seed sets it"}},
+                  {"seed", 1,
+                   "seed of the CV folds (cv_split=random) and of libsvm's probability CV; train/validate --seed "
+                   "sets it"}},
                  [](const semloc::Params& p) -> std::unique_ptr<semloc::Classifier> {
                    return std::make_unique<semloc::Svm>(p);
                  }});

@@ -1,9 +1,11 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "semloc/error.hpp"
 #include "semloc/kernels.hpp"
@@ -82,6 +84,15 @@ TEST(Svm, RejectsBadInput) {
   EXPECT_THROW(makeSvm({"class_weight=some"}), Error);
   EXPECT_THROW(makeSvm({"c_grid=1,x"}), Error);
   EXPECT_THROW(makeSvm({"cv_folds=1"}), Error);
+  EXPECT_THROW(makeSvm({"cv_split=Blocks"}), Error);
+  EXPECT_THROW(makeSvm({"cv_split="}), Error);
+  try {
+    makeSvm({"cv_split=stratified"});
+    ADD_FAILURE() << "no error for cv_split=stratified";
+  } catch (const Error& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("classifier svm: cv_split 'stratified' is not one of blocks, random"), std::string::npos) << m;
+  }
   EXPECT_THROW(makeSvm({"C=0"}), Error);
   auto svm = makeSvm({"cv_folds=0"});
   std::vector<std::int32_t> one(t.y.size(), 0);
@@ -211,14 +222,14 @@ TEST(Svm, IdenticalWithOneAndTwoThreads) {
   Json ia, ib;
   {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
-    auto svm = makeSvm({"cv_folds=4", "seed=9"});
+    auto svm = makeSvm({"cv_folds=4", "cv_split=random", "seed=9"});
     svm->fit(train.x, train.y, 3);
     a = svm->predict(test.x);
     ia = svm->fitInfo();
   }
   {
     tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
-    auto svm = makeSvm({"cv_folds=4", "seed=9"});
+    auto svm = makeSvm({"cv_folds=4", "cv_split=random", "seed=9"});
     svm->fit(train.x, train.y, 3);
     b = svm->predict(test.x);
     ib = svm->fitInfo();
@@ -226,8 +237,97 @@ TEST(Svm, IdenticalWithOneAndTwoThreads) {
   EXPECT_EQ(a.label, b.label);
   EXPECT_EQ(a.scores.data, b.scores.data);
   EXPECT_EQ(ia.dump(), ib.dump());
-  // another seed changes the folds (and so, here, at least one CV accuracy)
-  auto svm = makeSvm({"cv_folds=4", "seed=10"});
+  // another seed changes the random folds (and so, here, at least one CV accuracy)
+  auto svm = makeSvm({"cv_folds=4", "cv_split=random", "seed=10"});
   svm->fit(train.x, train.y, 3);
   EXPECT_NE(svm->fitInfo()["cv"]["grid"].dump(), ia["cv"]["grid"].dump());
+  // blocks: the same with 1 and 2 threads too, and the seed does not matter
+  Json ja, jb;
+  for (int threads : {1, 2}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, threads);
+    auto s = makeSvm({"cv_folds=4", std::string("seed=") + (threads == 1 ? "9" : "10")});
+    s->fit(train.x, train.y, 3);
+    (threads == 1 ? ja : jb) = s->fitInfo()["cv"]["grid"];
+  }
+  EXPECT_EQ(ja.dump(), jb.dump());
+}
+
+TEST(Svm, CvSplitDefaultsToBlocksAndIsRecorded) {
+  const auto& info = ClassifierRegistry::instance().get("svm");
+  const Params defaults = resolveParams(info.params, {}, "classifier svm");
+  EXPECT_EQ(defaults.str("cv_split"), "blocks");
+  auto train = toyData(3, 20, 8, 0.6, 31);
+  auto svm = makeSvm({"cv_folds=4"});
+  svm->fit(train.x, train.y, 3);
+  const Json cv = svm->fitInfo()["cv"];
+  EXPECT_EQ(cv["split"], "blocks");
+  EXPECT_EQ(cv["folds"], 4);
+  auto random = makeSvm({"cv_folds=4", "cv_split=random"});
+  random->fit(train.x, train.y, 3);
+  EXPECT_EQ(random->fitInfo()["cv"]["split"], "random");
+  // no search, no "cv"
+  auto none = makeSvm({"cv_folds=0", "cv_split=random"});
+  none->fit(train.x, train.y, 3);
+  EXPECT_FALSE(none->fitInfo().contains("cv"));
+}
+
+// cv_split=random is the grid search as it was before blocks existed
+// (stratifiedFolds(y, n, cv_folds, seed)): the held-out hit counts out of 75 of
+// every grid point, C-major within gamma_scale, recorded from that code.
+TEST(Svm, RandomCvSplitReproducesTheStratifiedGridSearch) {
+  const auto train = toyData(3, 25, 12, 0.6, 21);
+  const std::vector<std::pair<std::string, std::vector<long>>> golden = {
+      {"seed=9", {53, 73, 73, 74, 74, 53, 74, 73, 73, 73, 54, 74, 73, 73, 73, 54, 74, 72, 72, 72, 51, 72, 72, 72, 72}},
+      {"seed=10", {52, 71, 69, 70, 70, 52, 72, 70, 70, 70, 53, 73, 72, 72, 72, 51, 71, 72, 72, 72, 50, 69, 70, 70, 70}}};
+  for (const auto& [seed, hits] : golden) {
+    auto svm = makeSvm({"cv_folds=4", "cv_split=random", seed});
+    svm->fit(train.x, train.y, 3);
+    const Json info = svm->fitInfo();
+    ASSERT_EQ(info["cv"]["grid"].size(), hits.size()) << seed;
+    std::vector<long> got;
+    for (const auto& g : info["cv"]["grid"]) got.push_back(std::lround(g["accuracy"].get<double>() * 75));
+    EXPECT_EQ(got, hits) << seed;
+    EXPECT_EQ(info["C"].get<double>(), 1.0) << seed;
+    EXPECT_EQ(info["gamma_scale"].get<double>(), 1.0) << seed;
+    EXPECT_EQ(info["cv"]["split"], "random");
+    EXPECT_EQ(info["cv"]["seed"], seed == "seed=9" ? 9 : 10);
+  }
+  // the default blocks search on the same rows is another search
+  auto blocks = makeSvm({"cv_folds=4", "seed=9"});
+  blocks->fit(train.x, train.y, 3);
+  const Json grid = blocks->fitInfo()["cv"]["grid"];
+  std::vector<long> got;
+  for (const auto& g : grid) got.push_back(std::lround(g["accuracy"].get<double>() * 75));
+  ASSERT_EQ(got.size(), golden[0].second.size());
+  EXPECT_NE(got, golden[0].second);
+}
+
+// The rows of one room come in a run; a block of the grid search may then
+// hold a class its training part lacks, or leave a training part of one class.
+TEST(Svm, GridSearchBlocksWithClassesAbsentFromTraining) {
+  const auto toy = toyData(3, 10, 8, 0.0, 7);
+  Toy t;  // class 2 in rows 0-9 only, then classes 0 and 1 alternating
+  t.x.cols = toy.x.cols;
+  for (bool two : {true, false})
+    for (std::size_t i = 0; i < toy.x.rows; ++i)
+      if ((toy.y[i] == 2) == two) {
+        t.x.data.insert(t.x.data.end(), toy.x.row(i), toy.x.row(i) + t.x.cols);
+        t.y.push_back(toy.y[i]);
+        ++t.x.rows;
+      }
+  auto svm = makeSvm({"cv_folds=3"});  // blocks of 10: the first is class 2 only
+  ASSERT_NO_THROW(svm->fit(t.x, t.y, 3));
+  const Json info = svm->fitInfo();
+  for (const auto& g : info["cv"]["grid"]) EXPECT_LE(g["accuracy"].get<double>(), 2.0 / 3.0 + 1e-12) << g.dump();
+  EXPECT_DOUBLE_EQ(info["cv_accuracy"].get<double>(), 2.0 / 3.0);  // every row of the two mixed blocks right
+  EXPECT_EQ(svm->predict(t.x).label, t.y);  // the final model sees all three classes
+
+  // rows 0-9 class 1, rows 10-29 class 0: block 0's training part is class 0 only
+  std::vector<std::int32_t> y(30, 0);
+  for (int i = 0; i < 10; ++i) y[i] = 1;
+  auto runs = makeSvm({"cv_folds=3"});
+  ASSERT_NO_THROW(runs->fit(t.x, y, 2));
+  EXPECT_LE(runs->fitInfo()["cv_accuracy"].get<double>(), 2.0 / 3.0 + 1e-12);
+  const auto p = runs->predict(t.x);
+  ASSERT_EQ(p.scores.cols, 2u);
 }
