@@ -1,0 +1,262 @@
+#include "semloc/smooth.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "semloc/error.hpp"
+
+namespace semloc {
+
+namespace {
+
+void checkChainArgs(const std::vector<std::int32_t>& labels, int n_classes, double prior, const char* who) {
+  if (n_classes < 1) throw Error(std::string(who) + ": n_classes " + std::to_string(n_classes) + " is not positive");
+  if (!std::isfinite(prior) || prior < 0)
+    throw Error(std::string(who) + ": prior " + std::to_string(prior) + " must be finite and >= 0");
+  for (std::size_t t = 0; t < labels.size(); ++t)
+    if (labels[t] >= n_classes)
+      throw Error(std::string(who) + ": label " + std::to_string(labels[t]) + " at position " + std::to_string(t) +
+                  " is outside the " + std::to_string(n_classes) + " classes");
+}
+
+void normalizeOrUniform(double* v, int n) {
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i) sum += v[i];
+  if (sum > 0 && std::isfinite(sum)) {
+    for (int i = 0; i < n; ++i) v[i] /= sum;
+  } else {
+    for (int i = 0; i < n; ++i) v[i] = 1.0 / n;
+  }
+}
+
+}  // namespace
+
+std::vector<double> transitionMatrix(const std::vector<std::int32_t>& labels, int n_classes, double prior) {
+  checkChainArgs(labels, n_classes, prior, "transitionMatrix");
+  const auto n = static_cast<std::size_t>(n_classes);
+  std::vector<double> a(n * n, prior);
+  for (std::size_t t = 1; t < labels.size(); ++t)
+    if (labels[t - 1] >= 0 && labels[t] >= 0)
+      a[static_cast<std::size_t>(labels[t - 1]) * n + static_cast<std::size_t>(labels[t])] += 1.0;
+  for (std::size_t i = 0; i < n; ++i) normalizeOrUniform(a.data() + i * n, n_classes);
+  return a;
+}
+
+std::vector<double> initialDistribution(const std::vector<std::int32_t>& labels, int n_classes, double prior) {
+  checkChainArgs(labels, n_classes, prior, "initialDistribution");
+  std::vector<double> pi(static_cast<std::size_t>(n_classes), prior);
+  for (auto l : labels)
+    if (l >= 0) pi[static_cast<std::size_t>(l)] += 1.0;
+  normalizeOrUniform(pi.data(), n_classes);
+  return pi;
+}
+
+std::vector<double> scoresToDistribution(const float* scores, int C, const std::string& score_kind, double floor) {
+  if (C < 1) throw Error("scoresToDistribution: " + std::to_string(C) + " classes");
+  if (!std::isfinite(floor) || floor < 0 || floor >= 1)
+    throw Error("scoresToDistribution: floor " + std::to_string(floor) + " is outside [0, 1)");
+  const bool votes = score_kind == "votes";
+  if (!votes && score_kind != "probability" && score_kind != "neighbour_fraction")
+    throw Error("scoresToDistribution: unknown score kind '" + score_kind +
+                "' (known: votes, probability, neighbour_fraction)");
+  std::vector<double> e(static_cast<std::size_t>(C));
+  for (int c = 0; c < C; ++c) {
+    const double v = scores[c];
+    if (!std::isfinite(v) || v < 0)
+      throw Error("scoresToDistribution: score " + std::to_string(v) + " of class " + std::to_string(c) + " (" +
+                  score_kind + ") is negative or not finite");
+    e[static_cast<std::size_t>(c)] = v;
+  }
+  if (votes) normalizeOrUniform(e.data(), C);
+  for (auto& v : e) v = std::max(v, floor);
+  normalizeOrUniform(e.data(), C);
+  return e;
+}
+
+// ------------------------------------------------------------ OnlineSmoother
+
+OnlineSmoother::OnlineSmoother(const std::string& method, int n_classes, std::vector<double> transition,
+                               std::vector<double> initial, const SmoothOptions& options)
+    : method_(method), n_(n_classes), a_(std::move(transition)), pi_(std::move(initial)), o_(options) {
+  const std::string who = "smoother '" + method_ + "': ";
+  if (method_ != "hmm" && method_ != "window" && method_ != "none")
+    throw Error("unknown smoothing method '" + method_ + "' (known: hmm, window, none)");
+  if (n_ < 1) throw Error(who + std::to_string(n_) + " classes");
+  const auto n = static_cast<std::size_t>(n_);
+  if (a_.size() != n * n)
+    throw Error(who + "transition matrix has " + std::to_string(a_.size()) + " values, expected " +
+                std::to_string(n * n));
+  if (pi_.size() != n)
+    throw Error(who + "initial distribution has " + std::to_string(pi_.size()) + " values, expected " +
+                std::to_string(n));
+  auto checkDistribution = [&](const double* v, const std::string& what) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(v[i]) || v[i] < 0) throw Error(who + what + " has a negative or non-finite value");
+      sum += v[i];
+    }
+    if (std::abs(sum - 1.0) > 1e-6) throw Error(who + what + " sums to " + std::to_string(sum) + ", not 1");
+  };
+  for (std::size_t i = 0; i < n; ++i) checkDistribution(a_.data() + i * n, "transition row " + std::to_string(i));
+  checkDistribution(pi_.data(), "initial distribution");
+  if (o_.window < 1) throw Error(who + "window " + std::to_string(o_.window) + " must be at least 1");
+  if (!std::isfinite(o_.floor) || o_.floor < 0 || o_.floor >= 1.0 / n_)
+    throw Error(who + "floor " + std::to_string(o_.floor) + " is outside [0, 1/" + std::to_string(n_) + ")");
+  alpha_.assign(n, 0.0);
+}
+
+void OnlineSmoother::reset() {
+  started_ = false;
+  std::fill(alpha_.begin(), alpha_.end(), 0.0);
+  recent_.clear();
+}
+
+std::string OnlineSmoother::outputKind(const std::string& input_kind) const {
+  if (method_ == "hmm") return "hmm_filtered";
+  if (method_ == "window") return "window_votes";
+  return input_kind;
+}
+
+SmoothStep OnlineSmoother::step(const float* scores, std::int32_t raw_label, const std::string& score_kind) {
+  const auto n = static_cast<std::size_t>(n_);
+  SmoothStep out;
+  out.scores.resize(n);
+  if (method_ == "none") {
+    out.label = raw_label;
+    std::copy(scores, scores + n, out.scores.begin());
+    started_ = true;
+    return out;
+  }
+  if (method_ == "window") {
+    if (raw_label < 0 || raw_label >= n_)
+      throw Error("smoother 'window': raw label " + std::to_string(raw_label) + " is outside the " +
+                  std::to_string(n_) + " classes");
+    recent_.push_back(raw_label);
+    while (recent_.size() > static_cast<std::size_t>(o_.window)) recent_.pop_front();
+    std::vector<std::size_t> count(n, 0), last(n, 0);
+    for (std::size_t k = 0; k < recent_.size(); ++k) {
+      const auto c = static_cast<std::size_t>(recent_[k]);
+      ++count[c];
+      last[c] = k;
+    }
+    std::size_t best = static_cast<std::size_t>(recent_.back());
+    for (std::size_t c = 0; c < n; ++c)
+      if (count[c] > count[best] || (count[c] == count[best] && last[c] > last[best])) best = c;
+    out.label = static_cast<std::int32_t>(best);
+    for (std::size_t c = 0; c < n; ++c)
+      out.scores[c] = static_cast<float>(static_cast<double>(count[c]) / static_cast<double>(recent_.size()));
+    started_ = true;
+    return out;
+  }
+  // hmm: causal forward filter
+  const std::vector<double> e = scoresToDistribution(scores, n_, score_kind, o_.floor);
+  std::vector<double> next(n, 0.0);
+  if (started_) {
+    for (std::size_t i = 0; i < n; ++i) {
+      const double ai = alpha_[i];
+      const double* row = a_.data() + i * n;
+      for (std::size_t j = 0; j < n; ++j) next[j] += row[j] * ai;
+    }
+  } else {
+    next = pi_;
+  }
+  double sum = 0.0;
+  for (std::size_t j = 0; j < n; ++j) sum += next[j] *= e[j];
+  if (!(sum > 0) && started_) {  // vanished (floor 0 and impossible transitions): restart here
+    sum = 0.0;
+    for (std::size_t j = 0; j < n; ++j) sum += next[j] = pi_[j] * e[j];
+  }
+  if (!(sum > 0)) {
+    next = e;  // sums to 1
+    sum = 1.0;
+  }
+  for (std::size_t j = 0; j < n; ++j) next[j] /= sum;
+  alpha_ = std::move(next);
+  started_ = true;
+  std::size_t best = 0;
+  for (std::size_t j = 1; j < n; ++j)
+    if (alpha_[j] > alpha_[best]) best = j;
+  out.label = static_cast<std::int32_t>(best);
+  for (std::size_t j = 0; j < n; ++j) out.scores[j] = static_cast<float>(alpha_[j]);
+  return out;
+}
+
+// ------------------------------------------------------------ sequences
+
+PredictionSet smoothSequence(const PredictionSet& p, const std::vector<std::size_t>& order,
+                             const std::string& method, const std::vector<double>& transition,
+                             const std::vector<double>& initial, const SmoothOptions& options,
+                             const std::vector<bool>& reset_before) {
+  const std::size_t rows = p.scores.rows, C = p.scores.cols;
+  if (p.label.size() != rows || p.scores.data.size() != rows * C)
+    throw Error("smoothSequence: " + std::to_string(p.label.size()) + " labels for a " + std::to_string(rows) +
+                " x " + std::to_string(C) + " score matrix of " + std::to_string(p.scores.data.size()) + " values");
+  if (order.size() != rows)
+    throw Error("smoothSequence: frame order has " + std::to_string(order.size()) + " entries for " +
+                std::to_string(rows) + " rows");
+  std::vector<bool> seen(rows, false);
+  for (auto r : order) {
+    if (r >= rows || seen[r])
+      throw Error("smoothSequence: frame order is not a permutation of the " + std::to_string(rows) +
+                  " rows (entry " + std::to_string(r) + ")");
+    seen[r] = true;
+  }
+  if (!reset_before.empty() && reset_before.size() != order.size())
+    throw Error("smoothSequence: " + std::to_string(reset_before.size()) + " reset flags for " +
+                std::to_string(order.size()) + " frames");
+  OnlineSmoother s(method, static_cast<int>(C), transition, initial, options);
+  PredictionSet out;
+  out.score_kind = s.outputKind(p.score_kind);
+  out.label.assign(rows, -1);
+  out.scores.rows = rows;
+  out.scores.cols = C;
+  out.scores.data.assign(rows * C, 0.0f);
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    if (!reset_before.empty() && reset_before[k]) s.reset();
+    const std::size_t r = order[k];
+    SmoothStep st = s.step(p.scores.row(r), p.label[r], p.score_kind);
+    out.label[r] = st.label;
+    std::copy(st.scores.begin(), st.scores.end(), out.scores.row(r));
+  }
+  return out;
+}
+
+std::vector<std::size_t> frameOrder(const std::vector<std::optional<double>>& timestamps) {
+  std::vector<std::size_t> order(timestamps.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::optional<std::size_t> with, without;
+  for (std::size_t i = 0; i < timestamps.size(); ++i) {
+    if (timestamps[i]) {
+      if (!std::isfinite(*timestamps[i]))
+        throw Error("frame " + std::to_string(i) + ": timestamp is not a finite number");
+      if (!with) with = i;
+    } else if (!without) {
+      without = i;
+    }
+  }
+  if (with && without)
+    throw Error("timestamps: some frames have one and others do not (frame " + std::to_string(*with) +
+                " has, frame " + std::to_string(*without) + " has not); give every frame a timestamp or none");
+  if (with)
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return *timestamps[a] < *timestamps[b]; });
+  return order;
+}
+
+std::vector<bool> resetsAtGaps(const std::vector<std::optional<double>>& timestamps,
+                               const std::vector<std::size_t>& order, double gap) {
+  std::vector<bool> r(order.size(), false);
+  if (!(gap > 0)) return r;
+  for (std::size_t k = 1; k < order.size(); ++k) {
+    if (order[k] >= timestamps.size() || order[k - 1] >= timestamps.size())
+      throw Error("resetsAtGaps: frame order refers to frame " + std::to_string(std::max(order[k], order[k - 1])) +
+                  " of " + std::to_string(timestamps.size()));
+    const auto& a = timestamps[order[k - 1]];
+    const auto& b = timestamps[order[k]];
+    if (a && b && *b - *a > gap) r[k] = true;
+  }
+  return r;
+}
+
+}  // namespace semloc

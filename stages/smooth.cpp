@@ -1,0 +1,198 @@
+// smooth: temporal smoothing of a predictions artifact -> predictions artifact (same schema, for score)
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <optional>
+
+#include "semloc/error.hpp"
+#include "semloc/hash.hpp"
+#include "semloc/manifest.hpp"
+#include "semloc/model.hpp"
+#include "semloc/schema.hpp"
+#include "semloc/smooth.hpp"
+#include "semloc/stage.hpp"
+
+namespace {
+
+// A finite number >= 0 (CLI11's NonNegativeNumber lets "nan" and "inf" through).
+const CLI::Validator kFiniteNonNegative(
+    [](std::string& v) -> std::string {
+      try {
+        std::size_t used = 0;
+        const double d = std::stod(v, &used);
+        if (used != v.size()) return "'" + v + "' is not a number";
+        if (!std::isfinite(d) || d < 0) return "'" + v + "' must be a finite number >= 0";
+      } catch (const std::exception&) {
+        return "'" + v + "' is not a number";
+      }
+      return {};
+    },
+    "NUMBER>=0", "finite non-negative");
+
+const CLI::Validator kUnitInterval(
+    [](std::string& v) -> std::string {
+      try {
+        std::size_t used = 0;
+        const double d = std::stod(v, &used);
+        if (used != v.size()) return "'" + v + "' is not a number";
+        if (!std::isfinite(d) || d < 0 || d >= 1) return "'" + v + "' must be in [0, 1) (and below 1/classes)";
+      } catch (const std::exception&) {
+        return "'" + v + "' is not a number";
+      }
+      return {};
+    },
+    "[0,1/C)", "floor");
+
+std::string classCodes(const semloc::ClassList& c) {
+  std::string s;
+  for (const auto& code : c.code) s += (s.empty() ? "" : ", ") + code;
+  return "(" + s + ")";
+}
+
+std::string fraction(std::size_t num, std::size_t den) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4f", den ? static_cast<double>(num) / static_cast<double>(den) : 0.0);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  semloc::StageCli cli("smooth",
+                       "Temporal smoothing of a predictions artifact with the room changes of the model's training "
+                       "sequence (causal: frame t uses frames <= t); writes a predictions artifact for score");
+  std::string predictions, model_path, method, manifest_path, out;
+  semloc::SmoothOptions o;
+  double reset_gap = 0.0;
+  cli.app().add_option("--predictions", predictions, "predictions artifact (.h5) from classify")->required();
+  cli.app()
+      .add_option("--model", model_path, "model artifact (.h5) the predictions were made with (its training labels)")
+      ->required();
+  cli.app()
+      .add_option("--method", method,
+                  "hmm: causal forward filter of the training sequence's Markov chain; window: majority of the "
+                  "last --window raw labels; none: copy")
+      ->required()
+      ->check(CLI::IsMember({"hmm", "window", "none"}));
+  cli.app()
+      .add_option("--prior", o.prior, "pseudo-count added to every transition and initial count")
+      ->check(kFiniteNonNegative)
+      ->capture_default_str();
+  cli.app()
+      .add_option("--floor", o.floor, "hmm: smallest emission probability of a class, in [0, 1/classes)")
+      ->check(kUnitInterval)
+      ->capture_default_str();
+  cli.app()
+      .add_option("--window", o.window, "window: frames in the majority vote, this one included")
+      ->check(semloc::StageCli::positive())
+      ->capture_default_str();
+  cli.app().add_option("--manifest", manifest_path,
+                       "manifest: order the frames by their \"timestamp\" (none: manifest order)");
+  cli.app()
+      .add_option("--reset-gap", reset_gap,
+                  "restart the filter where consecutive timestamps differ by more than this many seconds "
+                  "(0 = never; needs --manifest with timestamps)")
+      ->check(kFiniteNonNegative)
+      ->capture_default_str();
+  cli.app().add_option("--out", out, "smoothed predictions artifact (.h5) to write")->required();
+  return cli.run(argc, argv, [&] {
+    if (!std::filesystem::is_regular_file(predictions)) semloc::fail(predictions, "no such predictions file");
+    if (!std::filesystem::is_regular_file(model_path)) semloc::fail(model_path, "no such model file");
+    if (!manifest_path.empty() && !std::filesystem::is_regular_file(manifest_path))
+      semloc::fail(manifest_path, "no such manifest file");
+    const semloc::PredictionArtifact p = semloc::readPredictions(predictions);
+    const semloc::Model model = semloc::readModel(model_path);
+    const auto& info = model.info;
+    if (p.classes.code != info.classes.code)
+      semloc::fail(predictions, "class list " + classCodes(p.classes) + " differs from the model's " +
+                                    classCodes(info.classes) + " (model " + model_path + ")");
+    if (info.train_labels.size() < 2)
+      semloc::fail(model_path, "the model has " + std::to_string(info.train_labels.size()) +
+                                   " training frame(s); smoothing needs at least 2 to learn transitions");
+    const int C = static_cast<int>(info.classes.size());
+    if (!(o.floor < 1.0 / C))
+      throw semloc::Error("--floor " + std::to_string(o.floor) + " must be below 1/" + std::to_string(C) +
+                          " for the " + std::to_string(C) + " classes of " + predictions);
+    if (reset_gap > 0 && manifest_path.empty())
+      throw semloc::Error("--reset-gap needs --manifest (the frames' timestamps)");
+
+    // frame order (and restarts) from the manifest's timestamps
+    const std::size_t n = p.frames.size();
+    std::vector<std::size_t> order(n);
+    for (std::size_t i = 0; i < n; ++i) order[i] = i;
+    std::vector<bool> resets;
+    if (!manifest_path.empty()) {
+      const semloc::Manifest m = semloc::loadManifest(manifest_path);
+      std::map<std::string, std::optional<double>> when;
+      try {
+        for (const auto& f : m.sequence(p.sequence)) when.emplace(f.id, f.timestamp);
+      } catch (const semloc::Error& e) {  // names the manifest already
+        throw semloc::Error(std::string(e.what()) + " (the sequence of " + predictions + ")");
+      }
+      std::vector<std::optional<double>> ts(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        auto it = when.find(p.frames.id[i]);
+        if (it == when.end())
+          semloc::fail(manifest_path, "sequence '" + p.sequence + "' has no frame '" + p.frames.id[i] +
+                                          "' (frame " + std::to_string(i) + " of " + predictions + ")");
+        ts[i] = it->second;
+      }
+      try {
+        order = semloc::frameOrder(ts);
+      } catch (const semloc::Error& e) {
+        semloc::fail(manifest_path, "sequence '" + p.sequence + "': " + e.what());
+      }
+      if (reset_gap > 0) {
+        if (n > 0 && !ts[0])
+          semloc::fail(manifest_path, "--reset-gap needs timestamps, and sequence '" + p.sequence + "' has none");
+        resets = semloc::resetsAtGaps(ts, order, reset_gap);
+      }
+    }
+
+    const auto transition = semloc::transitionMatrix(info.train_labels, C, o.prior);
+    const auto initial = semloc::initialDistribution(info.train_labels, C, o.prior);
+    semloc::PredictionArtifact s;
+    static_cast<semloc::SequenceHeader&>(s) = static_cast<const semloc::SequenceHeader&>(p);
+    s.classifier = p.classifier;
+    try {
+      s.predictions = semloc::smoothSequence(p.predictions, order, method, transition, initial, o, resets);
+    } catch (const semloc::Error& e) {
+      semloc::fail(predictions, e.what());
+    }
+
+    semloc::Json rows = semloc::Json::array();
+    for (int i = 0; i < C; ++i)
+      rows.push_back(std::vector<double>(transition.begin() + i * C, transition.begin() + (i + 1) * C));
+    s.prov = semloc::Provenance{};
+    s.prov.stage = "smooth";
+    s.prov.params = {{"method", method},       {"prior", o.prior},         {"floor", o.floor},
+                     {"window", o.window},     {"reset_gap", reset_gap},   {"transition", rows},
+                     {"initial", initial}};
+    s.prov.inputs = semloc::Json::array({semloc::inputRecord(predictions), semloc::inputRecord(model_path)});
+    if (!manifest_path.empty()) s.prov.inputs.push_back(semloc::inputRecord(manifest_path));
+
+    std::size_t changed = 0, labelled = 0, before = 0, after = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      changed += p.predictions.label[i] != s.predictions.label[i];
+      if (p.frames.label[i] >= 0) {
+        ++labelled;
+        before += p.frames.label[i] == p.predictions.label[i];
+        after += p.frames.label[i] == s.predictions.label[i];
+      }
+    }
+    std::size_t restarts = 0;
+    for (bool r : resets) restarts += r;
+    semloc::writePredictions(out, s);
+    cli.report("method " + method + (method == "window" ? " (window " + std::to_string(o.window) + ")" : "") +
+               " over " + std::to_string(n) + " frames" +
+               (resets.empty() ? "" : ", " + std::to_string(restarts) + " restart(s) at time gaps"));
+    cli.report("changed the label of " + std::to_string(changed) + " of " + std::to_string(n) + " frames");
+    if (labelled)
+      cli.report("accuracy " + fraction(before, labelled) + " -> " + fraction(after, labelled) + " on " +
+                 std::to_string(labelled) + " labelled frames");
+    else
+      cli.report("no labelled frames: accuracy not computed");
+    cli.report("wrote " + out);
+  });
+}
