@@ -1,6 +1,7 @@
 #include "semloc/parallel.hpp"
 
 #include <tbb/blocked_range.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_pipeline.h>
 #include <tbb/task_arena.h>
@@ -9,11 +10,24 @@
 
 namespace semloc {
 
+namespace {
+/// Depth of semloc parallel tasks on this thread (see libraryThreads).
+thread_local int t_task_depth = 0;
+struct InTask {
+  InTask() { ++t_task_depth; }
+  ~InTask() { --t_task_depth; }
+};
+}  // namespace
+
 void parallelFor(std::size_t n, const std::function<void(std::size_t)>& fn, std::size_t grain) {
   if (n == 0) return;
-  if (n == 1) return fn(0);
+  if (n == 1) {
+    InTask in;  // run inline, but inside a parallel loop all the same
+    return fn(0);
+  }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain == 0 ? 1 : grain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
+                      InTask task;
                       for (std::size_t i = r.begin(); i != r.end(); ++i) fn(i);
                     });
 }
@@ -44,6 +58,7 @@ void orderedPipeline(std::size_t n, std::size_t in_flight, const StepFn& load, c
                                           }) &
           tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
                                                      [&](std::size_t i) {
+                                                       InTask task;
                                                        if (work) work(i, i % in_flight);
                                                        return i;
                                                      }) &
@@ -54,7 +69,11 @@ void orderedPipeline(std::size_t n, std::size_t in_flight, const StepFn& load, c
 
 std::size_t maxConcurrency() {
   int c = tbb::this_task_arena::max_concurrency();
-  return c > 0 ? static_cast<std::size_t>(c) : 1;
+  const auto limit = tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism);
+  std::size_t n = c > 0 ? static_cast<std::size_t>(c) : 1;
+  return limit > 0 ? std::min(n, static_cast<std::size_t>(limit)) : n;
 }
+
+std::size_t libraryThreads() { return t_task_depth > 0 ? 1 : maxConcurrency(); }
 
 }  // namespace semloc

@@ -195,13 +195,28 @@ void checkNormalParams(const Params& p) {
       throw Error(std::string("normals: ") + key + " must be a finite number > 0");
 }
 
-Normals::Ptr computeNormals(const FrameCloud& f, const Params& p) {
-  if (!f.cloud) fail(f.path, "no cloud loaded");
+namespace {
+Normals::Ptr normalsOf(const FrameCloud& f, const Params& p) {
   const std::string method = p.str("normal_method");
   if (method == "integral") return integralNormals(f, p);
   if (method == "radius") return radiusNormals(f, p);
   if (method == "auto") return f.cloud->height > 1 ? integralNormals(f, p) : radiusNormals(f, p);
   fail(f.path, "normal_method must be auto, integral or radius, not '" + method + "'");
+}
+}  // namespace
+
+std::shared_ptr<const Normals> computeNormals(const FrameCloud& f, const Params& p) {
+  if (!f.cloud) fail(f.path, "no cloud loaded");
+  Json key = Json::object();
+  for (const auto& s : normalParamSpecs()) key[s.name] = p.json().at(s.name);
+  const std::string k = key.dump();
+  if (!f.normals_memo) return normalsOf(f, p);
+  std::lock_guard<std::mutex> lock(f.normals_memo->m);  // one frame's normals are computed once
+  if (f.normals_memo->normals && f.normals_memo->key == k) return f.normals_memo->normals;
+  std::shared_ptr<const Normals> n = normalsOf(f, p);
+  f.normals_memo->key = k;
+  f.normals_memo->normals = n;
+  return n;
 }
 
 }  // namespace semloc

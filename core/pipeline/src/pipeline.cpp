@@ -59,8 +59,8 @@ void checkOutput(const FeatureOutput& o, int dim, const std::string& path, const
     if (k < -1 || k >= static_cast<std::int64_t>(nkp)) fail(path, "feature " + feature + " returned a bad keypoint index");
 }
 
-std::shared_ptr<Normals> normalsFor(const Feature& f, const FrameCloud& frame, const Params& normal_params) {
-  return f.needsNormals() ? computeNormals(frame, normal_params) : std::make_shared<Normals>();
+std::shared_ptr<const Normals> normalsFor(const Feature& f, const FrameCloud& frame, const Params& normal_params) {
+  return f.needsNormals() ? computeNormals(frame, normal_params) : std::make_shared<const Normals>();
 }
 
 }  // namespace
@@ -98,6 +98,17 @@ StageTotals detectSequence(const Manifest& m, const std::string& sequence, const
   return complete(writer, progress, t, n);
 }
 
+std::string describeRecipe(const std::string& detector, const Json& detector_params, const std::string& feature,
+                           const Params& feature_params, const Params& normal_params, const Camera& c) {
+  return Json{{"detector", detector},
+              {"detector_params", detector_params},
+              {"feature", feature},
+              {"feature_params", feature_params.json()},
+              {"normal_params", normal_params.json()},
+              {"camera", {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}}}}
+      .dump();
+}
+
 std::string describeDropWarning(const StageTotals& t, const Params& p) {
   if (t.keypoints == 0 || 2 * t.dropped <= t.keypoints) return "";
   const auto pct = static_cast<int>(100.0 * double(t.dropped) / double(t.keypoints) + 0.5);
@@ -131,12 +142,8 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
   h.detector = kr.header().detector;
   h.feature = feature;
   h.dim = static_cast<std::uint32_t>(dim);
-  h.recipe = Json{{"detector", h.detector},
-                  {"detector_params", kr.header().prov.params.value("detector_params", Json::object())},
-                  {"feature", feature},
-                  {"feature_params", params.json()},
-                  {"normal_params", normal_params.json()}}
-                 .dump();
+  h.recipe = describeRecipe(h.detector, kr.header().prov.params.value("detector_params", Json::object()), feature,
+                            params, normal_params, camera);
   const std::size_t n = kr.frames(), w = inFlight(so);
   DescriptorWriter writer(out, h);
   struct Slot {
@@ -190,6 +197,7 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
   h.encoding = "global";
   h.detector = "none";
   h.feature = feature;
+  h.recipe = describeRecipe("none", Json::object(), feature, params, normal_params, m.camera);
   h.histograms.cols = static_cast<std::size_t>(dim);
   const std::size_t n = h.frames.size(), w = inFlight(so);
   HistogramWriter writer(out, h);
@@ -299,6 +307,7 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
   h.detector = d.detector;
   h.feature = d.feature;
   h.codebook = dict.codebook();
+  h.recipe = dict.recipe;
   h.histograms.cols = dict.k;
   const std::size_t n = d.frames.size(), w = inFlight(so);
   HistogramWriter writer(out, h);

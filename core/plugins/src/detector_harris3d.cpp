@@ -5,9 +5,12 @@
 #include <pcl/keypoints/harris_3d.h>
 #include <pcl/search/kdtree.h>
 
+#include <algorithm>
+
 #include "semloc/error.hpp"
 #include "semloc/feature_support.hpp"
 #include "semloc/normals.hpp"
+#include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
 
 namespace semloc {
@@ -26,14 +29,16 @@ class Harris3dDetector final : public Detector {
     KeypointList out;
     const Cloud& c = *frame.cloud;
     if (countFinite(c) == 0) return out;
-    const Normals::Ptr normals = computeNormals(frame, params_);
+    const auto normals = computeNormals(frame, params_);
     // the response is computed at every point of the (thinned) surface: real
     // cloud points with a finite normal, one per voxel
     const Surface s = makeSurface(frame, *normals, voxel_);
     if (s.empty()) return out;
     using Harris = pcl::HarrisKeypoint3D<PointT, pcl::PointXYZI, pcl::Normal>;
     Harris h(Harris::HARRIS, static_cast<float>(radius_), static_cast<float>(threshold_));
-    h.setNumberOfThreads(1);
+    // PCL's OpenMP threads: 1 inside a batch stage's frame tasks, every core
+    // for a frame on its own (localize); the order is fixed below
+    h.setNumberOfThreads(static_cast<unsigned int>(libraryThreads()));
     h.setInputCloud(s.cloud);
     h.setNormals(s.normals);
     h.setNonMaxSupression(nonmax_);
@@ -46,7 +51,13 @@ class Harris3dDetector final : public Detector {
     const auto kidx = h.getKeypointsIndices();
     if (kidx->indices.size() != kps.size())
       fail(frame.path, "harris3d: keypoint indices do not match the keypoints");
-    for (std::size_t k = 0; k < kps.size(); ++k) {
+    // with several threads PCL appends the maxima in any order: ascending
+    // surface index, the order of one thread
+    std::vector<std::size_t> order(kps.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return kidx->indices[a] < kidx->indices[b]; });
+    for (const std::size_t k : order) {
       const auto i = static_cast<std::size_t>(s.index[static_cast<std::size_t>(kidx->indices[k])]);
       if (!pcl::isFinite(c[i]) || !std::isfinite(kps[k].intensity)) continue;
       // without non-maximum suppression PCL returns every point; keep the ones over threshold

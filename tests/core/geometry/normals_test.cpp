@@ -172,13 +172,33 @@ TEST(Normals, Deterministic) {
   ASSERT_FALSE(frames.empty());
   const auto f = loadFrame(frames.front());
   const auto a = computeNormals(f, normalParams());
-  const auto b = computeNormals(f, normalParams());
+  FrameCloud g = f;  // the same cloud, a fresh memo: computed again
+  g.normals_memo = std::make_shared<FrameCloud::NormalsMemo>();
+  const auto b = computeNormals(g, normalParams());
+  ASSERT_NE(a.get(), b.get());
   ASSERT_EQ(a->size(), b->size());
   for (std::size_t i = 0; i < a->size(); ++i) {
     const float va[4] = {(*a)[i].normal_x, (*a)[i].normal_y, (*a)[i].normal_z, (*a)[i].curvature};
     const float vb[4] = {(*b)[i].normal_x, (*b)[i].normal_y, (*b)[i].normal_z, (*b)[i].curvature};
     ASSERT_EQ(std::memcmp(va, vb, sizeof va), 0) << i;
   }
+}
+
+TEST(Normals, MemoizedPerFrameAndParameters) {
+  // a detector and a feature asking for the same normals of one frame get one computation
+  const auto f = syntheticFrame(tiltedPlane());
+  const auto a = computeNormals(f, normalParams());
+  EXPECT_EQ(computeNormals(f, normalParams()).get(), a.get());
+  const FrameCloud copy = f;  // copies share the memo
+  EXPECT_EQ(computeNormals(copy, normalParams()).get(), a.get());
+  // other normal parameters: computed, and remembered in turn
+  const auto b = computeNormals(f, normalParams({"normal_smoothing=5"}));
+  EXPECT_NE(b.get(), a.get());
+  EXPECT_EQ(computeNormals(f, normalParams({"normal_smoothing=5"})).get(), b.get());
+  // parameters other than normal_* (a detector's own) do not matter
+  Json j = normalParams({"normal_smoothing=5"}).json();
+  j["radius"] = 0.07;
+  EXPECT_EQ(computeNormals(f, Params(j)).get(), b.get());
 }
 
 TEST(Normals, BadParametersThrowNamingTheFrame) {

@@ -33,7 +33,7 @@ const std::string kFrame = "office1.pcd";  // 640x480, 254k valid points, 37k us
 
 struct Data {
   FrameCloud frame;
-  Normals::Ptr normals;
+  std::shared_ptr<const Normals> normals;
   KeypointList us;  // us keypoints (radius 0.03)
 };
 

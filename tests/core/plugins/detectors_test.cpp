@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <pcl/common/point_tests.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <iostream>
@@ -12,6 +13,7 @@
 
 #include "semloc/cloud.hpp"
 #include "semloc/error.hpp"
+#include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
 #include "test_support.hpp"
 
@@ -165,6 +167,27 @@ TEST(Detectors, Deterministic) {
     SCOPED_TRACE(name);
     EXPECT_TRUE(same(makeDetector(name)->detect(f), makeDetector(name)->detect(f)));
   }
+}
+
+TEST(Detectors, Harris3dAloneUsesEveryCoreAndGivesTheBatchKeypoints) {
+  // on its own (localize) harris3d runs PCL's OpenMP loops on every core; in a
+  // batch stage's frame task on one: the same keypoints in the same order
+  ASSERT_EQ(libraryThreads(), maxConcurrency());
+  const auto& f = frame(test::kinectDir() + "/office1.pcd");
+  const auto d = makeDetector("harris3d");
+  const KeypointList alone = d->detect(f);
+  KeypointList in_task;
+  std::size_t threads_in_task = 0;
+  parallelFor(1, [&](std::size_t) {
+    threads_in_task = libraryThreads();
+    in_task = d->detect(f);
+  });
+  EXPECT_EQ(threads_in_task, 1u);
+  ASSERT_GT(alone.size(), 100u);
+  EXPECT_EQ(alone.index, in_task.index);
+  EXPECT_EQ(alone.xyz, in_task.xyz);
+  EXPECT_EQ(alone.response, in_task.response);
+  EXPECT_TRUE(std::is_sorted(alone.index.begin(), alone.index.end()));
 }
 
 TEST(Detectors, AllNaNAndTinyCloudsGiveNoKeypoints) {

@@ -43,7 +43,7 @@ std::unique_ptr<Base> make(const std::string& name, const std::vector<std::strin
 
 struct FrameData {
   FrameCloud frame;
-  Normals::Ptr normals;
+  std::shared_ptr<const Normals> normals;
   std::map<std::string, KeypointList> keypoints;
 };
 

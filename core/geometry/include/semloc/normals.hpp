@@ -23,9 +23,11 @@ void checkNormalParams(const Params& p);
 
 /// One normal per cloud point, organized like the cloud (same width/height),
 /// NaN where undefined (NaN point, image border, depth discontinuity, too few
-/// neighbours). Normals point towards the sensor (origin). Single-threaded and
-/// deterministic. `p` must hold every normalParamSpecs() name (extra names are
-/// ignored). Throws semloc::Error naming the frame on bad parameters.
-Normals::Ptr computeNormals(const FrameCloud& f, const Params& p);
+/// neighbours). Normals point towards the sensor (origin). Parallel inside the
+/// frame and deterministic. `p` must hold every normalParamSpecs() name (extra
+/// names are ignored). Throws semloc::Error naming the frame on bad parameters.
+/// The result is memoized in the frame (FrameCloud::normals_memo): asking
+/// again with the same normal_* values returns the same object.
+std::shared_ptr<const Normals> computeNormals(const FrameCloud& f, const Params& p);
 
 }  // namespace semloc

@@ -4,6 +4,8 @@
 #include <pcl/point_cloud.h>
 #include <pcl/point_types.h>
 
+#include <memory>
+#include <mutex>
 #include <string>
 
 namespace semloc {
@@ -26,6 +28,16 @@ struct FrameCloud {
   Cloud::ConstPtr cloud;  // organized when height > 1
   bool has_color = false; // the PCD had an rgb or rgba field
   Camera camera;          // scaled to the cloud's width/height
+  /// computeNormals' memo (semloc/normals.hpp): the last normals computed for
+  /// this frame and the parameters they were computed with, so that a
+  /// detector and a feature of one frame with the same normal parameters
+  /// (harris3d + any feature, by default) compute them once. Shared by copies.
+  struct NormalsMemo {
+    std::mutex m;
+    std::string key;
+    std::shared_ptr<const Normals> normals;
+  };
+  std::shared_ptr<NormalsMemo> normals_memo = std::make_shared<NormalsMemo>();
 };
 
 /// Load a PCD (ascii, binary or binary_compressed; rgb or rgba or no colour).
