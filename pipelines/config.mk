@@ -8,6 +8,7 @@
 ##   FEAT = fpfh       feature: fpfh | pfh | pfhrgb | shot | shotcolor | narf (local), esf (global)
 ##   DICT = 50         dictionary size K
 ##   CLS = svm         classifier: svm | knn
+##   SMOOTH = none     temporal smoothing of the test predictions: none | hmm | window
 ##   WORK = work       folder of all outputs (runs/<data>/<det>/<feat>/...)
 ##   THREADS = 0       worker threads per stage (0 = all cores); never changes an output
 ##   SEED = 1          seed of k-means and of the classifier's cross-validation folds
@@ -20,6 +21,7 @@
 ##   DESCRIBE_OPTS, DESCRIBE_OPTS_<feat>  e.g. "--param radius=0.05 --normal-param normal_smoothing=5"
 ##   CLUSTER_OPTS      e.g. "--max-iterations 50 --max-samples 50000"
 ##   TRAIN_OPTS, TRAIN_OPTS_<cls>   e.g. TRAIN_OPTS_knn="--param k=5"
+##   SMOOTH_OPTS       e.g. "--prior 0.5 --floor 0.02 --window 7" (smooth and localize)
 ##   DEMO_OPTS         options of tools' synth for the demo building
 ##
 ##   Grid (make -f Makefile.pipeline grid):
@@ -28,9 +30,14 @@
 ##   GRID_DICTS = 25 50 100 200
 ##   GRID_CLS = svm knn
 ##   GRID_GLOBAL = esf   global features run with every classifier (empty = none)
+##   GRID_SMOOTH = hmm window   smoothing methods reported beside every run (empty = none)
 ##   GRID_OUT = $(WORK)/grid/<data>   results.csv, results.md, fig5.svg
 ##
-## Targets: all (default: one run, prints its report), grid, help, clean-runs, clean-demo.
+##   Robot side (make -f Makefile.pipeline localize FRAMES='a.pcd b.pcd'):
+##   FRAMES            PCD files to localize with the run's model (empty: paths read from stdin);
+##                     one JSON line per frame on stdout, SMOOTH/SMOOTH_OPTS apply online
+##
+## Targets: all (default: one run, prints its report), grid, localize, help, clean-runs, clean-demo.
 ## Every command Make runs is printed: copy one to rerun a stage by hand.
 ## Two makes on the same WORK run one after the other (a lock in $(WORK)).
 
@@ -41,6 +48,8 @@ DET ?= us
 FEAT ?= fpfh
 DICT ?= 50
 CLS ?= svm
+SMOOTH ?= none
+$(if $(filter-out 1,$(words $(SMOOTH)))$(filter-out none hmm window,$(SMOOTH)),$(error SMOOTH=$(SMOOTH): expected none, hmm or window))
 WORK ?= work
 THREADS ?= 0
 SEED ?= 1

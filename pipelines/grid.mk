@@ -7,14 +7,16 @@ GRID_DICTS ?= 25 50 100 200
 $(foreach k,$(GRID_DICTS),$(call semloc_decimal,$(k),GRID_DICTS))
 GRID_CLS ?= svm knn
 GRID_GLOBAL ?= esf
+GRID_SMOOTH ?= hmm window
+$(foreach m,$(GRID_SMOOTH),$(if $(filter hmm window,$(m)),,$(error GRID_SMOOTH: '$(m)' is not hmm or window)))
 GRID_OUT ?= $(WORK)/grid/$(DATANAME)
 $(call semloc_check_path,GRID_OUT,$(GRID_OUT))
 
 ifneq ($(filter grid grid-runs $(GRID_OUT)/results.csv,$(MAKECMDGOALS)),)
 GRID_REPORTS := $(foreach d,$(GRID_DETS),$(foreach f,$(GRID_FEATS),$(foreach k,$(GRID_DICTS),$(foreach c,$(GRID_CLS),\
-  $(eval $(call semloc_run,$(d),$(f),$(k),$(c)))$(call report_dir,$(d),$(f),$(k),$(c))/report.json)))) \
+  $(foreach m,none $(GRID_SMOOTH),$(eval $(call semloc_run,$(d),$(f),$(k),$(c),$(m)))$(call report_dir,$(d),$(f),$(k),$(c),$(m))/report.json))))) \
   $(foreach f,$(GRID_GLOBAL),$(foreach c,$(GRID_CLS),\
-  $(eval $(call semloc_run,none,$(f),0,$(c)))$(call report_dir,none,$(f),0,$(c))/report.json))
+  $(foreach m,none $(GRID_SMOOTH),$(eval $(call semloc_run,none,$(f),0,$(c),$(m)))$(call report_dir,none,$(f),0,$(c),$(m))/report.json)))
 endif
 
 # A run that cannot be computed does not stop the grid: the other runs go on

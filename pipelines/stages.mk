@@ -15,7 +15,10 @@ dict_dir = $(call feat_dir,$(1),$(2))/dict-$(TRAIN_SEQ)-k$(3)
 fit_dir = $(if $(call is_global,$(2)),$(call feat_dir,$(1),$(2))/fit-$(TRAIN_SEQ),$(call dict_dir,$(1),$(2),$(3)))
 histograms = $(if $(call is_global,$(2)),$(call feat_dir,$(1),$(2))/histograms-$(4).h5,$(call dict_dir,$(1),$(2),$(3))/histograms-$(4).h5)
 cls_dir = $(call fit_dir,$(1),$(2),$(3))/$(4)
-report_dir = $(call cls_dir,$(1),$(2),$(3),$(4))/report-$(TEST_SEQ)
+# smoothed predictions (method $(5): hmm | window) and their report; none = the classifier's own
+smooth_dir = $(call cls_dir,$(1),$(2),$(3),$(4))/smooth-$(5)
+report_dir = $(call cls_dir,$(1),$(2),$(3),$(4))$(if $(filter-out none,$(5)),/smooth-$(5))/report-$(TEST_SEQ)
+run_info = '{"detector":"$(if $(call is_global,$(2)),none,$(1))"$(comma)"feature":"$(2)"$(comma)"k":$(if $(call is_global,$(2)),0,$(3))$(comma)"classifier":"$(4)"$(comma)"smooth":"$(or $(5),none)"$(comma)"train":"$(TRAIN_SEQ)"$(comma)"test":"$(TEST_SEQ)"}'
 
 # ---- stamps: "write if different", evaluated when the makefile is read
 # (semloc_q, SEMLOC_DRY: pipelines/config.mk). Paths are quoted for the shell,
@@ -68,8 +71,16 @@ $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5: $(call histograms,$(1),$(2),$(3),$
 $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5: $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 $(call histograms,$(1),$(2),$(3),$(TEST_SEQ)) | $(BUILD_STAMP)
 	$(call STAGE,classify) --model $$< --histograms $(call histograms,$(1),$(2),$(3),$(TEST_SEQ)) --out $$@
 $(call report_dir,$(1),$(2),$(3),$(4))/report.json: $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5 | $(BUILD_STAMP)
-	$(BIN)/score --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4)) \
-	  --run-info '{"detector":"$(if $(call is_global,$(2)),none,$(1))"$(comma)"feature":"$(2)"$(comma)"k":$(if $(call is_global,$(2)),0,$(3))$(comma)"classifier":"$(4)"$(comma)"train":"$(TRAIN_SEQ)"$(comma)"test":"$(TEST_SEQ)"}'
+	$(BIN)/score --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4)) --run-info $(call run_info,$(1),$(2),$(3),$(4))
+endef
+
+# ---- smooth (SMOOTH=hmm|window): the predictions in frame order (the manifest's
+# timestamps when it has them), with the transitions of the model's training labels
+define rules_smooth # det feat k cls method
+$(call smooth_dir,$(1),$(2),$(3),$(4),$(5))/predictions-$(TEST_SEQ).h5: $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5 $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 $(DATA) $(RUNS)/smooth-$(5).opts | $(BUILD_STAMP)
+	$(BIN)/smooth --predictions $$< --model $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 --manifest $(DATA) --method $(5) $(SMOOTH_OPTS) --out $$@
+$(call report_dir,$(1),$(2),$(3),$(4),$(5))/report.json: $(call smooth_dir,$(1),$(2),$(3),$(4),$(5))/predictions-$(TEST_SEQ).h5 | $(BUILD_STAMP)
+	$(BIN)/score --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4),$(5)) --run-info $(call run_info,$(1),$(2),$(3),$(4),$(5))
 endef
 
 # define a rule set once, however many runs ask for it
@@ -80,8 +91,8 @@ endef
 # no stamps (nor folders) for goals that run nothing
 # (nor before the dataset's name is known: pipelines/data.mk)
 SEMLOC_NO_STAMPS := $(SEMLOC_NAME_PENDING)$(if $(MAKECMDGOALS),$(if $(filter-out help clean-runs clean-demo,$(MAKECMDGOALS)),,1))
-define semloc_stamps # det feat cls
-$(if $(SEMLOC_NO_STAMPS),,$(call semloc_stamps_write,$(1),$(2),$(3)))
+define semloc_stamps # det feat cls smooth
+$(if $(SEMLOC_NO_STAMPS),,$(call semloc_stamps_write,$(1),$(2),$(3))$(if $(filter-out none,$(4)),$(call write_stamp,$(RUNS)/smooth-$(4).opts,$(SMOOTH_OPTS))))
 endef
 define semloc_stamps_write # det feat cls
 $(if $(call is_global,$(2)),,$(call write_stamp,$(call det_dir,$(1))/detect.opts,$(DETECT_OPTS) $(DETECT_OPTS_$(1))))
@@ -90,9 +101,11 @@ $(call write_stamp,$(RUNS)/cluster.opts,seed=$(SEED) $(CLUSTER_OPTS))
 $(call write_stamp,$(RUNS)/train-$(3).opts,seed=$(SEED) $(TRAIN_OPTS) $(TRAIN_OPTS_$(3)))
 endef
 
-# semloc_run DET FEAT K CLS: every rule from the manifest to the report
+# semloc_run DET FEAT K CLS SMOOTH: every rule from the manifest to the report
+# (SMOOTH none or empty: the classifier's own predictions)
 define semloc_run
-$(call semloc_stamps,$(1),$(2),$(4))
+$(call semloc_stamps,$(1),$(2),$(4),$(or $(5),none))
+$(if $(filter-out none,$(or $(5),none)),$(call semloc_once,sm_$(1)_$(2)_$(3)_$(4)_$(5),$(call rules_smooth,$(1),$(2),$(3),$(4),$(5))))
 $(if $(call is_global,$(2)),\
   $(foreach s,$(sort $(TRAIN_SEQ) $(TEST_SEQ)),$(call semloc_once,dg_$(2)_$(s),$(call rules_describe_global,$(2),$(s)))) \
   $(call semloc_once,cls_global_$(2)_$(4),$(call rules_classifier,,$(2),,$(4))),\

@@ -62,6 +62,58 @@ std::string joined(const std::vector<std::string>& v) {
 
 }  // namespace
 
+TEST(GridReport, SmoothedRunsAreColumnGroupsAndCvIsComparedWithTest) {
+  TempDir d("grid-smooth");
+  auto withCv = [](double cv, const char* split) {
+    return json{{"params", {{"fit_info", {{"cv_accuracy", cv}, {"cv", {{"split", split}}}}}}}};
+  };
+  auto report = [&](const std::string& name, json run, double acc, double bal, const json& prov) {
+    json j = {{"semloc_report", 1}, {"run", run}, {"accuracy", acc}, {"balanced_accuracy", bal}, {"n_frames", 80}};
+    if (!prov.is_null()) j["provenance"] = prov;
+    writeText(d / name, j.dump());
+    return d / name;
+  };
+  json a = runInfo("us", "fpfh", 50, "svm"), b = runInfo("us", "pfhrgb", 200, "svm");
+  json ah = a, aw = a, bh = b;
+  ah["smooth"] = "hmm";
+  aw["smooth"] = "window";
+  bh["smooth"] = "hmm";
+  const std::vector<std::string> files = {
+      report("a.json", a, 0.50, 0.40, withCv(0.70, "blocks")), report("ah.json", ah, 0.60, 0.45, nullptr),
+      report("aw.json", aw, 0.55, 0.42, nullptr), report("b.json", b, 0.40, 0.30, withCv(0.50, "blocks")),
+      report("bh.json", bh, 0.35, 0.28, nullptr)};
+  const std::string out = d / "out";
+  auto r = run(bin("grid-report") + " --out-dir '" + out + "'" + joined(files));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string md = readText(out + "/results.md");
+  EXPECT_NE(md.find("| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy | Accuracy (hmm) | "
+                    "Balanced (hmm) | Accuracy (window) | Balanced (window) | CV accuracy | CV folds |"),
+            std::string::npos)
+      << md;
+  // one row per cell, the smoothed results beside the raw ones (– where a method did not run)
+  EXPECT_NE(md.find("| us | fpfh | 50 | svm | 0.5000 | 0.4000 | 0.6000 | 0.4500 | 0.5500 | 0.4200 | 0.7000 | blocks |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| us | pfhrgb | 200 | svm | 0.4000 | 0.3000 | 0.3500 | 0.2800 | \xE2\x80\x93 | \xE2\x80\x93 | 0.5000 | blocks |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("Smoothing hmm: accuracy up in 1, down in 1 of 2 runs; mean change +0.0250 accuracy, "
+                    "+0.0150 balanced accuracy."),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("CV vs test (blocks folds, 2 runs): mean CV accuracy 0.6000, mean test accuracy 0.4500, mean gap 0.1500."),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(countOf(md, "| us | fpfh | 50 | svm |"), 1u) << md;  // not a row of its own (SVM vs kNN aside)
+  const std::string csv = readText(out + "/results.csv");
+  EXPECT_NE(csv.find("us,fpfh,50,svm,0,hmm,0.600000,0.450000,,80,,,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("us,fpfh,50,svm,0,none,0.500000,0.400000,,80,0.700000,blocks,"), std::string::npos) << csv;
+  // the same smoothed run twice is an error
+  auto dup = run(bin("grid-report") + " --out-dir '" + out + "'" + joined(files) + " '" + files[1] + "'");
+  EXPECT_NE(dup.exit_code, 0) << dup.output;
+  EXPECT_NE(dup.output.find("same run (smoothing hmm)"), std::string::npos) << dup.output;
+}
+
 TEST(GridReport, CsvMarkdownAndFigure) {
   TempDir d("grid");
   const Grid g = makeGrid(d);
@@ -71,13 +123,14 @@ TEST(GridReport, CsvMarkdownAndFigure) {
 
   const auto csv = lines(readText(out + "/results.csv"));
   const std::vector<std::string> expect = {
-      "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap",
-      "harris3d,shot,25,svm,0,0.600000,0.400000,,100," + g.files[0] + ",",
-      "harris3d,shot,25,knn,0,0.650000,0.450000,,100," + g.files[2] + ",",
-      "harris3d,shot,50,svm,0,0.700000,0.500000,,100," + g.files[1] + ",",
-      "harris3d,shot,50,knn,0,0.500000,0.300000,,100," + g.files[3] + ",",
-      "uniform,fpfh,25,svm,0,0.800000,0.600000,,100," + g.files[5] + ",",
-      "none,esf,0,svm,1,0.550000,0.350000,,100," + g.files[4] + ",",
+      "detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,cv_accuracy,"
+      "cv_split,report,gap",
+      "harris3d,shot,25,svm,0,none,0.600000,0.400000,,100,,," + g.files[0] + ",",
+      "harris3d,shot,25,knn,0,none,0.650000,0.450000,,100,,," + g.files[2] + ",",
+      "harris3d,shot,50,svm,0,none,0.700000,0.500000,,100,,," + g.files[1] + ",",
+      "harris3d,shot,50,knn,0,none,0.500000,0.300000,,100,,," + g.files[3] + ",",
+      "uniform,fpfh,25,svm,0,none,0.800000,0.600000,,100,,," + g.files[5] + ",",
+      "none,esf,0,svm,1,none,0.550000,0.350000,,100,,," + g.files[4] + ",",
   };
   EXPECT_EQ(csv, expect);
 
@@ -211,9 +264,11 @@ TEST(GridReport, GapsAreResults) {
     auto r = run(bin("grid-report") + " --gaps " + opt + " --out-dir '" + out + "'" + files);
     EXPECT_EQ(r.exit_code, 3) << "every missing report is a gap\n" << r.output;
     const std::string csv = readText(out + "/results.csv");
-    EXPECT_EQ(lines(csv)[0], "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap");
-    EXPECT_NE(csv.find("narf,narf,200,svm,0,,,,," + gap + ",132 descriptors < K = 200\n"), std::string::npos) << csv;
-    EXPECT_NE(csv.find("us,fpfh,25,svm,0,0.700000,0.600000,,50," + ok1 + ",\n"), std::string::npos) << csv;
+    EXPECT_EQ(lines(csv)[0],
+              "detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,cv_accuracy,"
+              "cv_split,report,gap");
+    EXPECT_NE(csv.find("narf,narf,200,svm,0,none,,,,,,," + gap + ",132 descriptors < K = 200\n"), std::string::npos) << csv;
+    EXPECT_NE(csv.find("us,fpfh,25,svm,0,none,0.700000,0.600000,,50,,," + ok1 + ",\n"), std::string::npos) << csv;
     EXPECT_EQ(csv.find("wrong cell"), std::string::npos) << csv;
     EXPECT_EQ(csv.find("outside"), std::string::npos) << csv;
     const std::string md = readText(out + "/results.md");
@@ -230,7 +285,7 @@ TEST(GridReport, GapsAreResults) {
   writeText(runs + "/narf/keypoints-test.h5.gap", "no keypoints in frame 0003\n");
   auto r = run(bin("grid-report") + " --gaps --runs-dir '" + runs + "' --out-dir '" + out + "'" + files + " '" + gap2 + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,50,knn,0,,,,," + gap2 + ",no keypoints in frame 0003\n"),
+  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,50,knn,0,none,,,,,,," + gap2 + ",no keypoints in frame 0003\n"),
             std::string::npos);
 
   // a missing report without a gap is a failure: listed, exit 1, the tables still written

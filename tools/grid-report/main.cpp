@@ -5,8 +5,11 @@
 //
 // Reads score's report.json files (each must carry "run": {detector, feature,
 // k, classifier}) and writes
-//   DIR/results.csv  detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap
-//   DIR/results.md   the same table + SVM vs kNN comparison per (detector, feature, K)
+//   DIR/results.csv  detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,
+//                    cv_accuracy,cv_split,report,gap (one row per report)
+//   DIR/results.md   the table of the unsmoothed runs, with one more column group per
+//                    smoothing method (run.smooth: hmm, window) and the CV accuracy of the
+//                    model's parameter search; then smoothing gains, CV vs test, SVM vs kNN
 //   DIR/fig5.svg     accuracy against K, one line per feature, one panel per
 //                    detector (rows) x classifier (columns: svm, knn, others);
 //                    global descriptors (k = 0 or feature "esf") as dashed
@@ -34,6 +37,7 @@
 #include <optional>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "semloc/error.hpp"
 #include "semloc/h5io.hpp"
@@ -54,6 +58,9 @@ struct Entry {
   double accuracy = 0.0;
   std::optional<double> balanced, macro_f1;
   long long n_frames = 0;
+  std::string smooth = "none";      // run.smooth: the temporal smoothing of the predictions
+  std::optional<double> cv_accuracy;  // the model's cross-validated accuracy (svm's C/gamma search)
+  std::string cv_split;             // its folds: "blocks" | "random" ("" when unknown)
   std::optional<std::string> gap;  // a cell that could not be computed, and why
 };
 
@@ -117,6 +124,8 @@ Entry readEntry(const std::string& file) {
   e.feature = str("feature", true);
   e.classifier = str("classifier", true);
   e.detector = str("detector", false);
+  e.smooth = str("smooth", false);
+  if (e.smooth.empty()) e.smooth = "none";
   if (run.contains("k") && !run.at("k").is_null()) {
     const Json& k = run.at("k");
     if (k.is_number_integer()) {
@@ -147,6 +156,19 @@ Entry readEntry(const std::string& file) {
   e.macro_f1 = optNumber(j, "macro_f1", file);
   if (j.contains("n_frames") && j.at("n_frames").is_number_integer())
     e.n_frames = j.at("n_frames").get<long long>();
+  // classify records the model's fit_info in the predictions' provenance, which
+  // score copies (smooth records its own parameters: no CV figure there)
+  if (j.contains("provenance") && j["provenance"].is_object()) {
+    const Json& pp = j["provenance"].value("params", Json::object());
+    if (pp.is_object() && pp.contains("fit_info") && pp["fit_info"].is_object()) {
+      const Json& fi = pp["fit_info"];
+      if (fi.contains("cv_accuracy") && fi["cv_accuracy"].is_number()) e.cv_accuracy = fi["cv_accuracy"].get<double>();
+      if (fi.contains("cv") && fi["cv"].is_object() && fi["cv"].contains("split") && fi["cv"]["split"].is_string())
+        e.cv_split = fi["cv"]["split"].get<std::string>();
+      else if (e.cv_accuracy)
+        e.cv_split = "random";  // before contiguous blocks existed, the folds were random
+    }
+  }
   return e;
 }
 
@@ -207,12 +229,19 @@ std::optional<std::string> gapCause(const std::string& report, const std::string
 
 /// The run of a report Makefile.pipeline did not manage to write, from its path
 /// (docs/pipeline.md): <det>/<feat>/dict-<train>-k<K>/<cls>/report-<test>/report.json
-/// or global/<feat>/fit-<train>/<cls>/report-<test>/report.json.
+/// or global/<feat>/fit-<train>/<cls>/report-<test>/report.json, with
+/// smooth-<method>/ before report-<test>/ for smoothed runs.
 Entry entryFromPath(const std::string& file) {
   Entry e;
   e.file = file;
   std::vector<std::string> parts;
   for (const auto& p : fs::path(file).lexically_normal()) parts.push_back(p.string());
+  std::string smooth = "none";
+  if (parts.size() >= 3 && parts[parts.size() - 3].rfind("smooth-", 0) == 0) {
+    smooth = parts[parts.size() - 3].substr(7);
+    parts.erase(parts.end() - 3);
+  }
+  e.smooth = smooth;
   const std::size_t n = parts.size();
   if (n >= 6 && parts[n - 2].rfind("report-", 0) == 0) {
     e.classifier = parts[n - 3];
@@ -246,8 +275,13 @@ bool entryLess(const Entry& a, const Entry& b) {
   if (a.detector != b.detector) return a.detector < b.detector;
   if (a.feature != b.feature) return a.feature < b.feature;
   if (a.k != b.k) return a.k < b.k;
-  return classifierLess(a.classifier, b.classifier);
+  if (a.classifier != b.classifier) return classifierLess(a.classifier, b.classifier);
+  return a.smooth != b.smooth && (a.smooth == "none" || (b.smooth != "none" && a.smooth < b.smooth));
 }
+
+/// The cell of a run whatever its smoothing.
+using CellKey = std::tuple<bool, std::string, std::string, long long, std::string>;
+CellKey cellKey(const Entry& e) { return {e.global, e.detector, e.feature, e.k, e.classifier}; }
 
 std::string fixed(double v, int d = 4) {
   char buf[64];
@@ -278,22 +312,34 @@ std::string kText(const Entry& e) { return e.global ? "global" : std::to_string(
 
 std::string resultsCsv(const std::vector<Entry>& es) {
   std::string s =
-      "detector,feature,k,classifier,global,accuracy,balanced_accuracy,macro_f1,n_frames,report,gap\n";
+      "detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,cv_accuracy,"
+      "cv_split,report,gap\n";
   for (const auto& e : es) {
     s += csvField(e.detector) + "," + csvField(e.feature) + "," + std::to_string(e.k) + "," +
-         csvField(e.classifier) + "," + (e.global ? "1" : "0") + ",";
+         csvField(e.classifier) + "," + (e.global ? "1" : "0") + "," + csvField(e.smooth) + ",";
     if (e.gap)
-      s += ",,,," + csvField(e.file) + "," + csvField(*e.gap) + "\n";
+      s += ",,,,,," + csvField(e.file) + "," + csvField(*e.gap) + "\n";
     else
       s += fixed(e.accuracy, 6) + "," + (e.balanced ? fixed(*e.balanced, 6) : "") + "," +
            (e.macro_f1 ? fixed(*e.macro_f1, 6) : "") + "," + std::to_string(e.n_frames) + "," +
-           csvField(e.file) + ",\n";
+           (e.cv_accuracy ? fixed(*e.cv_accuracy, 6) : "") + "," + csvField(e.cv_split) + "," + csvField(e.file) +
+           ",\n";
   }
   return s;
 }
 
 std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>& es, const std::string& title,
-                      const std::vector<std::string>& missing) {
+                      const std::vector<std::string>& missing, const std::vector<Entry>& smoothed) {
+  // the smoothed runs, by cell and method
+  std::set<std::string> method_set;
+  std::map<CellKey, std::map<std::string, const Entry*>> sm;
+  for (const auto& e : smoothed) {
+    method_set.insert(e.smooth);
+    sm[cellKey(e)][e.smooth] = &e;
+  }
+  const std::vector<std::string> methods(method_set.begin(), method_set.end());
+  bool any_cv = false;
+  for (const auto& e : es) any_cv = any_cv || e.cv_accuracy.has_value();
   const std::size_t gaps = cells.size() - es.size();
   std::string s = "# " + mdCell(title) + "\n\n" + std::to_string(es.size()) + " runs" +
                   (gaps ? ", " + std::to_string(gaps) + " gaps (runs the data cannot support; the cause is in the table)"
@@ -306,13 +352,76 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
     for (const auto& m : missing) s += "- `" + m + "`\n";
     s += "\n";
   }
-  s += "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |\n"
-       "|---|---|---:|---|---:|---:|\n";
-  for (const auto& e : cells)
+  s += "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |";
+  std::string rule = "|---|---|---:|---|---:|---:|";
+  for (const auto& m : methods) {
+    s += " Accuracy (" + mdCell(m) + ") | Balanced (" + mdCell(m) + ") |";
+    rule += "---:|---:|";
+  }
+  if (any_cv) {
+    s += " CV accuracy | CV folds |";
+    rule += "---:|---|";
+  }
+  s += "\n" + rule + "\n";
+  for (const auto& e : cells) {
     s += "| " + mdCell(e.detector) + " | " + mdCell(e.feature) + " | " + kText(e) + " | " +
          mdCell(e.classifier) + " | " +
          (e.gap ? std::string(kEmDash) + " (" + mdCell(*e.gap) + ")" : fixed(e.accuracy)) + " | " +
-         (e.balanced && !e.gap ? fixed(*e.balanced) : kDash) + " |\n";
+         (e.balanced && !e.gap ? fixed(*e.balanced) : kDash) + " |";
+    for (const auto& m : methods) {
+      const Entry* x = nullptr;
+      if (auto it = sm.find(cellKey(e)); it != sm.end())
+        if (auto jt = it->second.find(m); jt != it->second.end()) x = jt->second;
+      s += " " + (x ? fixed(x->accuracy) : std::string(kDash)) + " | " +
+           (x && x->balanced ? fixed(*x->balanced) : std::string(kDash)) + " |";
+    }
+    if (any_cv)
+      s += " " + (e.cv_accuracy && !e.gap ? fixed(*e.cv_accuracy) : std::string(kDash)) + " | " +
+           (e.cv_split.empty() ? std::string(kDash) : mdCell(e.cv_split)) + " |";
+    s += "\n";
+  }
+
+  // what smoothing changes, per method, over the cells that have both
+  for (const auto& m : methods) {
+    int n = 0, up = 0, down = 0;
+    double da = 0, db = 0;
+    int nb = 0;
+    for (const auto& e : es) {
+      auto it = sm.find(cellKey(e));
+      if (it == sm.end() || !it->second.count(m)) continue;
+      const Entry& x = *it->second.at(m);
+      ++n;
+      da += x.accuracy - e.accuracy;
+      up += x.accuracy > e.accuracy;
+      down += x.accuracy < e.accuracy;
+      if (x.balanced && e.balanced) {
+        db += *x.balanced - *e.balanced;
+        ++nb;
+      }
+    }
+    if (n == 0) continue;
+    s += "\nSmoothing " + m + ": accuracy up in " + std::to_string(up) + ", down in " + std::to_string(down) + " of " +
+         std::to_string(n) + " runs; mean change " + (da >= 0 ? "+" : "") + fixed(da / n) + " accuracy" +
+         (nb ? std::string(", ") + (db >= 0 ? "+" : "") + fixed(db / nb) + " balanced accuracy" : std::string()) +
+         ".\n";
+  }
+  // cross-validated accuracy of the training sequence against the test sequence
+  if (any_cv) {
+    std::map<std::string, std::pair<int, double>> gap;  // split -> (runs, sum of cv - test)
+    std::map<std::string, double> cv_sum, test_sum;
+    for (const auto& e : es)
+      if (e.cv_accuracy) {
+        const std::string sp = e.cv_split.empty() ? "unknown" : e.cv_split;
+        ++gap[sp].first;
+        gap[sp].second += *e.cv_accuracy - e.accuracy;
+        cv_sum[sp] += *e.cv_accuracy;
+        test_sum[sp] += e.accuracy;
+      }
+    for (const auto& [sp, g] : gap)
+      s += "\nCV vs test (" + sp + " folds, " + std::to_string(g.first) + " runs): mean CV accuracy " +
+           fixed(cv_sum[sp] / g.first) + ", mean test accuracy " + fixed(test_sum[sp] / g.first) +
+           ", mean gap " + fixed(g.second / g.first) + ".\n";
+  }
 
   const auto best = std::max_element(es.begin(), es.end(), [](const Entry& a, const Entry& b) {
     return a.accuracy < b.accuracy;
@@ -550,7 +659,7 @@ int main(int argc, char** argv) {
       files.insert(files.end(), more.begin(), more.end());
     }
     if (files.empty()) throw Error("grid-report: no report files (give paths or --reports-from)");
-    std::vector<Entry> es, gaps;
+    std::vector<Entry> es, gaps, smoothed;
     std::vector<std::string> missing;
     for (const auto& f : files) {
       if (missing_ok && !std::filesystem::exists(f)) {
@@ -565,7 +674,18 @@ int main(int argc, char** argv) {
         es.push_back(readEntry(f));
       }
     }
-    if (es.empty()) throw Error("grid-report: none of the " + std::to_string(files.size()) + " reports exists");
+    // the smoothed runs are column groups of their cell, not cells
+    for (auto* v : {&es, &gaps}) {
+      auto mid = std::stable_partition(v->begin(), v->end(), [](const Entry& e) { return e.smooth == "none"; });
+      for (auto it = mid; it != v->end(); ++it)
+        if (!it->gap) smoothed.push_back(*it);
+      v->erase(mid, v->end());
+    }
+    std::sort(smoothed.begin(), smoothed.end(), entryLess);
+    for (std::size_t i = 1; i < smoothed.size(); ++i)
+      if (cellKey(smoothed[i - 1]) == cellKey(smoothed[i]) && smoothed[i - 1].smooth == smoothed[i].smooth)
+        fail(smoothed[i].file, "same run (smoothing " + smoothed[i].smooth + ") as " + smoothed[i - 1].file);
+    if (es.empty()) throw Error("grid-report: none of the " + std::to_string(files.size()) + " unsmoothed reports exists");
     std::vector<Entry> cells = es;
     cells.insert(cells.end(), gaps.begin(), gaps.end());
     std::sort(es.begin(), es.end(), entryLess);
@@ -583,9 +703,12 @@ int main(int argc, char** argv) {
     const std::filesystem::path d(out_dir);
     // results.csv is Make's target: last, so that an interruption never leaves
     // it newer than a missing results.md or fig5.svg
-    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(cells, es, title, missing));
+    semloc::writeFileAtomic((d / "results.md").string(), resultsMd(cells, es, title, missing, smoothed));
     semloc::writeFileAtomic((d / "fig5.svg").string(), fig5(es, title));
-    semloc::writeFileAtomic((d / "results.csv").string(), resultsCsv(cells));
+    std::vector<Entry> rows = cells;
+    rows.insert(rows.end(), smoothed.begin(), smoothed.end());
+    std::sort(rows.begin(), rows.end(), entryLess);
+    semloc::writeFileAtomic((d / "results.csv").string(), resultsCsv(rows));
     cli.report("wrote " + (d / "results.md").string() + ", " + (d / "fig5.svg").string() + ", " +
                (d / "results.csv").string() + " from " + std::to_string(es.size()) + " reports" +
                (gaps.empty() ? "" : ", " + std::to_string(gaps.size()) + " gaps") +

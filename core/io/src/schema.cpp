@@ -359,6 +359,7 @@ HistogramWriter::HistogramWriter(const std::string& path, const HistogramSet& h)
   root.attr("detector", h.detector);
   root.attr("feature", h.feature);
   root.attr("codebook", h.codebook);
+  if (!h.recipe.empty()) root.attr("recipe", h.recipe);
   root.attr("dim", static_cast<std::int64_t>(dim_));
   rows_ = std::make_unique<H5RowWriter>(root, "histograms", H5Elem::F32, std::vector<hsize_t>{dim_}, frames_);
 }
@@ -387,6 +388,7 @@ HistogramReader::HistogramReader(const std::string& path) : r_(std::make_unique<
   h_.detector = root.attrString("detector");
   h_.feature = root.attrString("feature");
   h_.codebook = root.hasAttr("codebook") ? root.attrString("codebook") : "";  // absent before 0.1.0's issue 9 work
+  h_.recipe = root.hasAttr("recipe") ? root.attrString("recipe") : "";
   auto dim = root.attrInt("dim");
   auto dims = root.dims("histograms");
   if (dims.size() != 2 || dims[0] != h_.frames.size() || static_cast<std::int64_t>(dims[1]) != dim || dim <= 0)

@@ -22,6 +22,7 @@ void writeModel(const std::string& path, const ModelInfo& m, const Classifier& c
   root.attr("feature", m.feature);
   root.attr("detector", m.detector);
   root.attr("codebook", m.codebook);
+  if (!m.recipe.empty()) root.attr("recipe", m.recipe);
   auto cl = root.group(schema::kClasses);
   cl.write("code", m.classes.code);
   cl.write("name", m.classes.name);
@@ -54,6 +55,7 @@ Model readModel(const std::string& path) {
   m.feature = root.attrString("feature");
   m.detector = root.attrString("detector");
   m.codebook = root.hasAttr("codebook") ? root.attrString("codebook") : "";
+  m.recipe = root.hasAttr("recipe") ? root.attrString("recipe") : "";
   auto cl = root.openGroup(schema::kClasses);
   cl.read("code", m.classes.code);
   cl.read("name", m.classes.name);
@@ -130,6 +132,7 @@ Model trainModel(const HistogramSet& h, const std::string& path, const std::stri
   m.dim = static_cast<std::uint32_t>(h.histograms.cols);
   m.encoding = h.encoding;
   m.codebook = h.codebook;
+  m.recipe = h.recipe;
   m.feature = h.feature;
   m.detector = h.detector;
   m.sequence = h.sequence;
@@ -156,6 +159,10 @@ void checkHistogramsAgainstModel(const Model& model, const std::string& model_pa
     fail(hist_path, "histograms were encoded with dictionary " + h.codebook +
                         " but the model was trained on histograms of dictionary " + m.codebook +
                         " (same feature and K, other words)" + both);
+  // global descriptors made another way (say another ESF parameter) are other features
+  if (!h.recipe.empty() && !m.recipe.empty() && h.recipe != m.recipe)
+    fail(hist_path, "frames were described differently (" + h.recipe + ") from the model's training frames (" +
+                        m.recipe + ")" + both);
 }
 
 PredictionArtifact classifyHistograms(const Model& model, const std::string& model_path, const HistogramSet& h,

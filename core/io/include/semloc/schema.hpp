@@ -72,10 +72,11 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 // dictionary: /centroids float32[K,D], /cluster_size uint64[K]; attributes feature, detector, k, dim,
 //            seed, iterations, inertia, samples
 // histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
-//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim, codebook (bow: Dictionary::codebook() of the dictionary used; global: "")
+//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim, codebook (bow: Dictionary::codebook() of the dictionary used; global: ""),
+//            recipe (JSON: how a frame is described, see DescriptorHeader::recipe; what localize redoes per frame)
 // model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
 //            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
-//            fit_info (JSON), dim, encoding, feature, detector, codebook (of the training histograms).
+//            fit_info (JSON), dim, encoding, feature, detector, codebook, recipe (of the training histograms).
 //            Read and written by semloc/model.hpp.
 //   svm /model: libsvm_model (string: libsvm's own model text, support vectors numbered 1..n_sv),
 //            support_vectors float32[n_sv,D], sv_train_index int64[n_sv], class_index int32[n_labels] (libsvm label order);
@@ -124,7 +125,8 @@ struct KeypointSet : SequenceHeader {
 struct DescriptorHeader : SequenceHeader {
   std::string detector, feature;
   /// How the descriptors were made: JSON {detector, detector_params, feature,
-  /// feature_params, normal_params} (attribute "recipe"; "" in older files).
+  /// feature_params, normal_params, camera} (attribute "recipe"; "" in older
+  /// files; camera = {fx, fy, cx, cy, width, height} of the manifest).
   /// A dictionary keeps its training descriptors' recipe, and encode refuses
   /// descriptors made another way.
   std::string recipe;
@@ -158,6 +160,8 @@ struct HistogramSet : SequenceHeader {
   std::string encoding;                 // "bow" or "global"
   std::string detector, feature;
   std::string codebook;                 // bow: the dictionary's codebook() hash; global: "" (attribute "codebook")
+  std::string recipe;                   // how the frames were described (attribute "recipe", see DescriptorHeader):
+                                        // bow: the dictionary's; global: {feature, feature_params, normal_params, camera}
   Matrix histograms;                    // N x dim
   std::vector<std::uint64_t> descriptors; // N: local descriptors that voted (1 for global)
 };

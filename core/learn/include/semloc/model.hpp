@@ -6,6 +6,7 @@
 //     fit_info           string  JSON object: Classifier::fitInfo() (chosen C, gamma, CV grid...)
 //     dim                int     histogram dimension
 //     encoding, feature, detector  string  of the training histograms ("bow"/"global", ...)
+//     codebook, recipe   string  of the training histograms (their dictionary; how a frame is described)
 //   /classes/{code, name}  string[C]  class list (index order) the labels refer to
 //   /train/labels          int32[N]   training labels (indices into /classes)
 //   /train/ids             string[N]  training frame ids; attribute sequence (string)
@@ -30,6 +31,7 @@ struct ModelInfo {
   std::uint32_t dim = 0;
   std::string encoding, feature, detector;  // of the training histograms
   std::string codebook;                     // their dictionary's identity (HistogramSet::codebook)
+  std::string recipe;                       // how their frames were described (HistogramSet::recipe)
   std::string sequence;                     // training sequence
   ClassList classes;
   std::vector<std::int32_t> train_labels;

@@ -27,6 +27,11 @@ struct StageTotals {
   double seconds = 0;
 };
 
+/// The recipe of a description (DescriptorHeader::recipe): what to redo on a
+/// new frame to get the same descriptors. detector "none" for global features.
+std::string describeRecipe(const std::string& detector, const Json& detector_params, const std::string& feature,
+                           const Params& feature_params, const Params& normal_params, const Camera& camera);
+
 /// describe's one-line warning when more than half of the keypoints were
 /// dropped, with the likely cause (the support radius against the point
 /// spacing); empty otherwise. feature_params: the feature's resolved params.

@@ -1,0 +1,85 @@
+#pragma once
+// The robot's side: one trained run loaded once, then frame after frame
+// classified as it arrives, with every core inside the frame.
+//
+// A trained run is its model artifact plus, for BoW models, its dictionary.
+// Everything else comes from their provenance: the model records the recipe of
+// its training frames (detector and its parameters, feature and its
+// parameters, normal parameters, camera: HistogramSet::recipe), so nothing is
+// repeated on the command line and nothing can be mixed up. The dictionary is
+// found through the provenance chain (model -> training histograms -> their
+// dictionary) unless given, and must be the model's (same codebook, same
+// recipe). A frame goes through exactly the batch stages' code (detect,
+// describe, encode, classify), so its answer is the batch pipeline's.
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "semloc/cloud.hpp"
+#include "semloc/model.hpp"
+#include "semloc/plugins.hpp"
+#include "semloc/schema.hpp"
+#include "semloc/smooth.hpp"
+
+namespace semloc {
+
+struct TrainedRun {
+  std::string model_path, dictionary_path;  // dictionary_path empty for global features
+  Model model;
+  std::optional<Dictionary> dictionary;     // BoW models only
+  bool global = false;                      // a global feature (ESF): no detector, no dictionary
+  std::string detector, feature;
+  Params detector_params, feature_params, normal_params;
+  Camera camera;
+};
+
+/// Loads the model and (BoW) its dictionary: `dictionary_path` when given,
+/// else the one the training histograms were encoded with. Throws naming the
+/// file when the model has no recipe (trained before recipes were recorded),
+/// the dictionary cannot be found, or is not the model's.
+TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dictionary_path = "");
+
+/// Milliseconds per step of one frame.
+struct StepTimes {
+  double read = 0, normals = 0, detect = 0, describe = 0, encode = 0, classify = 0, smooth = 0, total = 0;
+};
+
+struct Localization {
+  std::string frame;                 // the PCD path
+  std::int32_t label = -1;           // class index (TrainedRun::model.info.classes)
+  std::vector<float> scores;         // per class, meaning in score_kind
+  std::string score_kind;
+  std::uint64_t keypoints = 0, descriptors = 0;
+  std::optional<SmoothStep> smoothed;  // when a smoother is set
+  StepTimes ms;
+};
+
+class Localizer {
+ public:
+  /// smooth: "none" (no smoothed answer), "hmm" or "window": the same
+  /// OnlineSmoother the smooth stage runs, fed frame after frame.
+  explicit Localizer(TrainedRun run, const std::string& smooth = "none", const SmoothOptions& so = {});
+  ~Localizer();
+  /// The next frame. Throws semloc::Error naming the file on a bad PCD; the
+  /// smoother's state is then unchanged.
+  Localization localize(const std::string& pcd_path);
+  /// Restart the smoother (a new walk).
+  void reset();
+  const TrainedRun& run() const { return run_; }
+
+ private:
+  TrainedRun run_;
+  std::unique_ptr<Detector> detector_;
+  std::unique_ptr<Feature> feature_;
+  std::unique_ptr<OnlineSmoother> smoother_;
+};
+
+/// One JSON object per frame (the line localize prints): frame, class, name,
+/// label, score_kind, scores {code: value}, keypoints, descriptors, ms {read,
+/// normals, detect, describe, encode, classify, smooth, total}, and with a
+/// smoother "smoothed": {class, name, label, scores}.
+Json localizationJson(const Localization& l, const ClassList& classes);
+
+}  // namespace semloc

@@ -1,0 +1,236 @@
+#include "semloc/localize.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include "semloc/error.hpp"
+#include "semloc/normals.hpp"
+#include "semloc/pipeline.hpp"
+
+namespace semloc {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double msSince(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+/// The dictionary the model's training histograms were encoded with, from
+/// the provenance chain model -> histograms -> dictionary.
+std::string dictionaryFromProvenance(const TrainedRun& r) {
+  const auto& inputs = r.model.info.prov.inputs;
+  std::string histograms;
+  for (const auto& in : inputs)
+    if (in.contains("path")) histograms = in["path"].get<std::string>();
+  if (histograms.empty()) fail(r.model_path, "records no training histograms: give --dictionary");
+  if (!std::filesystem::is_regular_file(histograms))
+    fail(r.model_path, "its training histograms " + histograms +
+                           " (recorded as its input) are not there to say which dictionary they were encoded "
+                           "with: give --dictionary (the dictionary.h5 of the run)");
+  HistogramReader hr(histograms);
+  for (const auto& in : hr.header().prov.inputs) {
+    if (!in.contains("path")) continue;
+    const std::string p = in["path"].get<std::string>();
+    if (std::filesystem::is_regular_file(p) && artifactKind(p) == schema::kDictionary) return p;
+  }
+  fail(histograms, "names no dictionary among its inputs that is still there: give --dictionary");
+}
+
+Params paramsAt(const Json& recipe, const char* key, const std::string& path) {
+  if (!recipe.contains(key) || !recipe[key].is_object())
+    fail(path, std::string("recipe has no \"") + key + "\" object");
+  return Params(recipe[key]);
+}
+
+}  // namespace
+
+TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dictionary_path) {
+  if (!std::filesystem::is_regular_file(model_path)) fail(model_path, "no such model file");
+  TrainedRun r;
+  r.model_path = model_path;
+  r.model = readModel(model_path);
+  const auto& info = r.model.info;
+  if (info.recipe.empty())
+    fail(model_path, "records no recipe of its training frames (trained by an older semloc): retrain it");
+  Json recipe;
+  try {
+    recipe = Json::parse(info.recipe);
+  } catch (const Json::exception& e) {
+    fail(model_path, std::string("recipe is not JSON: ") + e.what());
+  }
+  r.global = info.encoding == "global";
+  if (!r.global && info.encoding != "bow") fail(model_path, "unknown encoding '" + info.encoding + "'");
+  if (!recipe.contains("feature") || !recipe["feature"].is_string()) fail(model_path, "recipe has no feature");
+  r.feature = recipe["feature"].get<std::string>();
+  if (r.feature != info.feature)
+    fail(model_path, "recipe feature " + r.feature + " is not the model's feature " + info.feature);
+  r.feature_params = paramsAt(recipe, "feature_params", model_path);
+  r.normal_params = paramsAt(recipe, "normal_params", model_path);
+  if (recipe.contains("camera")) {
+    const Json& c = recipe["camera"];
+    try {
+      r.camera.fx = c.at("fx").get<double>();
+      r.camera.fy = c.at("fy").get<double>();
+      r.camera.cx = c.at("cx").get<double>();
+      r.camera.cy = c.at("cy").get<double>();
+      r.camera.width = c.at("width").get<int>();
+      r.camera.height = c.at("height").get<int>();
+    } catch (const Json::exception& e) {
+      fail(model_path, std::string("recipe camera: ") + e.what());
+    }
+  }
+  if (!FeatureRegistry::instance().has(r.feature))
+    fail(model_path, "feature '" + r.feature + "' is not known to this semloc");
+  if (!r.global) {
+    if (!recipe.contains("detector") || !recipe["detector"].is_string()) fail(model_path, "recipe has no detector");
+    r.detector = recipe["detector"].get<std::string>();
+    r.detector_params = paramsAt(recipe, "detector_params", model_path);
+    if (!DetectorRegistry::instance().has(r.detector))
+      fail(model_path, "detector '" + r.detector + "' is not known to this semloc");
+    r.dictionary_path = dictionary_path.empty() ? dictionaryFromProvenance(r) : dictionary_path;
+    if (!std::filesystem::is_regular_file(r.dictionary_path)) fail(r.dictionary_path, "no such dictionary file");
+    r.dictionary = readDictionary(r.dictionary_path);
+    const Dictionary& d = *r.dictionary;
+    if (!info.codebook.empty() && d.codebook() != info.codebook)
+      fail(r.dictionary_path, "is dictionary " + d.codebook() + " but the model " + model_path +
+                                  " was trained on histograms of dictionary " + info.codebook);
+    if (d.recipe != info.recipe)
+      fail(r.dictionary_path, "was trained on descriptors made differently (" + d.recipe + ") from the model " +
+                                  model_path + "'s (" + info.recipe + ")");
+    if (d.k != info.dim) fail(r.dictionary_path, "has K = " + std::to_string(d.k) + " but the model " + model_path +
+                                                   " has dimension " + std::to_string(info.dim));
+  }
+  return r;
+}
+
+Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothOptions& so) : run_(std::move(run)) {
+  // plug-ins made once; prepare() before any parallel region (RangeImage tables)
+  if (!run_.global) {
+    detector_ = DetectorRegistry::instance().get(run_.detector).make(run_.detector_params);
+    detector_->prepare();
+  }
+  feature_ = FeatureRegistry::instance().get(run_.feature).make(run_.feature_params);
+  feature_->prepare();
+  if (feature_->isGlobal() != run_.global)
+    fail(run_.model_path, "feature " + run_.feature + " is " + (feature_->isGlobal() ? "global" : "local") +
+                              " but the model's encoding is " + run_.model.info.encoding);
+  if (smooth != "none") {
+    const auto& info = run_.model.info;
+    const int c = static_cast<int>(info.classes.size());
+    smoother_ = std::make_unique<OnlineSmoother>(smooth, c, transitionMatrix(info.train_labels, c, so.prior),
+                                                 initialDistribution(info.train_labels, c, so.prior), so);
+  }
+}
+
+Localizer::~Localizer() = default;
+
+void Localizer::reset() {
+  if (smoother_) smoother_->reset();
+}
+
+Localization Localizer::localize(const std::string& path) {
+  const auto t_start = Clock::now();
+  Localization out;
+  out.frame = path;
+  auto t = Clock::now();
+  const FrameCloud frame = loadFrame(path, run_.camera);
+  if (feature_->needsColor() && !frame.has_color)
+    fail(path, "feature " + run_.feature + " needs colour but the cloud has no rgb/rgba field");
+  out.ms.read = msSince(t);
+
+  std::vector<float> row;
+  if (run_.global) {
+    t = Clock::now();
+    auto normals = feature_->needsNormals() ? computeNormals(frame, run_.normal_params) : std::make_shared<const Normals>();
+    out.ms.normals = msSince(t);
+    t = Clock::now();
+    KeypointList none;
+    FeatureOutput o = feature_->compute(FeatureInput{frame, *normals, none});
+    out.ms.describe = msSince(t);
+    const auto dim = static_cast<std::size_t>(feature_->dim());
+    if (o.values.size() != o.keypoint.size() * dim || o.keypoint.size() > 1)
+      fail(path, "global feature " + run_.feature + " gave an inconsistent output");
+    for (float v : o.values)
+      if (!std::isfinite(v)) fail(path, "feature " + run_.feature + " returned a non-finite value");
+    out.descriptors = o.keypoint.size();
+    row = out.descriptors ? o.values : std::vector<float>(dim, 0.f);
+  } else {
+    // the feature's normals first: a detector with the same normal parameters
+    // (harris3d) then finds them computed (FrameCloud::normals_memo)
+    t = Clock::now();
+    auto normals = feature_->needsNormals() ? computeNormals(frame, run_.normal_params) : std::make_shared<const Normals>();
+    out.ms.normals = msSince(t);
+    t = Clock::now();
+    const KeypointList k = detector_->detect(frame);
+    out.ms.detect = msSince(t);
+    out.keypoints = k.size();
+    FeatureOutput o;
+    if (k.size() > 0) {  // as describe: a frame without keypoints has no descriptors
+      t = Clock::now();
+      o = feature_->compute(FeatureInput{frame, *normals, k});
+      out.ms.describe = msSince(t);
+      const auto dim = static_cast<std::size_t>(feature_->dim());
+      if (o.values.size() != o.keypoint.size() * dim)
+        fail(path, "feature " + run_.feature + " returned an inconsistent output");
+      for (float v : o.values)
+        if (!std::isfinite(v)) fail(path, "feature " + run_.feature + " returned a non-finite value");
+    }
+    out.descriptors = o.keypoint.size();
+    t = Clock::now();
+    row = encodeFrame(o.values.data(), out.descriptors, *run_.dictionary);
+    out.ms.encode = msSince(t);
+  }
+
+  t = Clock::now();
+  Matrix x;
+  x.rows = 1;
+  x.cols = row.size();
+  x.data = std::move(row);
+  PredictionSet p = run_.model.classifier->predict(x);
+  out.ms.classify = msSince(t);
+  if (p.label.size() != 1 || p.scores.rows != 1) fail(run_.model_path, "classifier gave no prediction");
+  out.label = p.label[0];
+  out.scores.assign(p.scores.row(0), p.scores.row(0) + p.scores.cols);
+  out.score_kind = p.score_kind;
+  if (smoother_) {
+    t = Clock::now();
+    out.smoothed = smoother_->step(out.scores.data(), out.label, out.score_kind);
+    out.ms.smooth = msSince(t);
+  }
+  out.ms.total = msSince(t_start);
+  return out;
+}
+
+Json localizationJson(const Localization& l, const ClassList& classes) {
+  auto code = [&](std::int32_t i) { return i >= 0 && static_cast<std::size_t>(i) < classes.size() ? classes.code[i] : std::string(); };
+  auto name = [&](std::int32_t i) { return i >= 0 && static_cast<std::size_t>(i) < classes.size() ? classes.name[i] : std::string(); };
+  auto scores = [&](const std::vector<float>& s) {
+    Json j = Json::object();
+    for (std::size_t c = 0; c < s.size() && c < classes.size(); ++c) j[classes.code[c]] = s[c];
+    return j;
+  };
+  Json j = Json::object();
+  j["frame"] = l.frame;
+  j["class"] = code(l.label);
+  j["name"] = name(l.label);
+  j["label"] = l.label;
+  j["score_kind"] = l.score_kind;
+  j["scores"] = scores(l.scores);
+  j["keypoints"] = l.keypoints;
+  j["descriptors"] = l.descriptors;
+  if (l.smoothed) {
+    j["smoothed"] = {{"class", code(l.smoothed->label)},
+                     {"name", name(l.smoothed->label)},
+                     {"label", l.smoothed->label},
+                     {"scores", scores(l.smoothed->scores)}};
+  }
+  auto ms = [](double v) { return std::round(v * 1000.0) / 1000.0; };  // to the microsecond
+  j["ms"] = {{"read", ms(l.ms.read)},         {"normals", ms(l.ms.normals)},   {"detect", ms(l.ms.detect)},
+             {"describe", ms(l.ms.describe)}, {"encode", ms(l.ms.encode)},     {"classify", ms(l.ms.classify)},
+             {"smooth", ms(l.ms.smooth)},     {"total", ms(l.ms.total)}};
+  return j;
+}
+
+}  // namespace semloc

@@ -1,0 +1,78 @@
+// localize: classify live frames with one trained run -> one JSON line per frame on stdout
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "semloc/error.hpp"
+#include "semloc/localize.hpp"
+#include "semloc/stage.hpp"
+
+int main(int argc, char** argv) {
+  using namespace semloc;
+  StageCli cli("localize",
+               "Classify frames as they come with one trained run: its model (and, for BoW, its dictionary,\n"
+               "found through the model's provenance unless --dictionary is given). Detector, feature,\n"
+               "normal and camera parameters are the ones the model was trained with (its recipe).\n"
+               "Frames are PCD paths given as arguments, or one path per line on stdin when none is given.\n"
+               "Prints one JSON line per frame on stdout (frame, class, name, label, score_kind, scores,\n"
+               "keypoints, descriptors, smoothed, ms per step); everything else goes to stderr. A frame that\n"
+               "cannot be read gives a line {\"frame\", \"error\"} and the next frames go on; the exit status\n"
+               "is then 1. Everything stays loaded between frames; each frame uses every core (--threads).");
+  std::string model, dictionary, smooth = "none";
+  std::vector<std::string> frames;
+  SmoothOptions so;
+  auto& a = cli.app();
+  a.add_option("--model", model, "model artifact (.h5) from train")->required();
+  a.add_option("--dictionary", dictionary,
+               "dictionary artifact (.h5) of a BoW model (default: the one its training histograms name)");
+  a.add_option("--smooth", smooth, "temporal smoothing over the frames in their order: none | hmm | window")
+      ->check(CLI::IsMember({"none", "hmm", "window"}))
+      ->capture_default_str();
+  a.add_option("--prior", so.prior, "smoothing: prior count per transition-matrix cell")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  a.add_option("--floor", so.floor, "smoothing: smallest emission probability of a class")
+      ->check(CLI::Range(0.0, 0.5))
+      ->capture_default_str();
+  a.add_option("--window", so.window, "smoothing: frames of the window vote")
+      ->check(StageCli::positive())
+      ->capture_default_str();
+  a.add_option("frames", frames, "PCD files, in time order (none: read paths from stdin, one per line)");
+  cli.threadsOption();
+  return cli.run(argc, argv, [&] {
+    Localizer loc(loadTrainedRun(model, dictionary), smooth, so);
+    const TrainedRun& r = loc.run();
+    std::cerr << "localize: model " << model << " (" << r.model.info.classifier << ", "
+              << (r.global ? r.feature : r.detector + " + " + r.feature + ", K = " + std::to_string(r.dictionary->k) +
+                                             ", dictionary " + r.dictionary_path)
+              << "), smoothing " << smooth << "\n";
+    std::size_t done = 0, failed = 0;
+    double total_ms = 0;
+    auto one = [&](const std::string& path) {
+      try {
+        const Localization l = loc.localize(path);
+        std::cout << localizationJson(l, r.model.info.classes).dump() << std::endl;  // flushed: a reader waits for it
+        ++done;
+        total_ms += l.ms.total;
+      } catch (const Error& e) {
+        ++failed;
+        std::cout << Json{{"frame", path}, {"error", e.what()}}.dump() << std::endl;
+        std::cerr << "localize: error: " << e.what() << "\n";
+      }
+    };
+    if (!frames.empty()) {
+      for (const auto& f : frames) one(f);
+    } else {
+      std::string line;
+      while (std::getline(std::cin, line)) {
+        if (!line.empty() && line.back() == '\r') line.pop_back();
+        if (line.find_first_not_of(" \t") == std::string::npos) continue;
+        one(line);
+      }
+    }
+    std::cerr << "localize: " << done << " frames localized"
+              << (done ? ", mean " + std::to_string(total_ms / double(done)) + " ms per frame" : std::string())
+              << "\n";
+    if (failed) throw Error(std::to_string(failed) + " of " + std::to_string(done + failed) + " frames failed");
+  });
+}
