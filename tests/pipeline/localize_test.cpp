@@ -92,6 +92,14 @@ TEST_P(LocalizeVsBatch, SameAnswerForEveryFrame) {
   ASSERT_EQ(piped.exit_code, 0) << piped.output;
   expectSameAsBatch(jsonLines(piped.output), p, smoothed ? "smoothed" : nullptr);
 
+  if (smoothed) {
+    // another smoothing option reruns smooth and score only; SMOOTH=none is the classifier's own report
+    auto dry = run(makePipeline(d, kDemo, std::string(c.args) + " SMOOTH_OPTS='--prior 2' -n"));
+    ASSERT_EQ(dry.exit_code, 0) << dry.output;
+    EXPECT_EQ(stagesPlanned(dry.output), (std::vector<std::string>{"smooth", "score"})) << dry.output;
+    auto raw = run(makePipeline(d, kDemo, "DICT=12 SMOOTH=none -n"));
+    EXPECT_EQ(stagesPlanned(raw.output), (std::vector<std::string>{"score"})) << raw.output;
+  }
   if (std::string(c.name) != "us_fpfh_svm") return;
   // a frame that cannot be read: an error line naming it, the next frames go on, exit 1
   writeText(d / "broken.pcd", "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z\n");
