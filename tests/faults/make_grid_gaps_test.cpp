@@ -53,7 +53,10 @@ TEST(MakeGridGaps, GapIsAResultAndAFailureIsNot) {
   EXPECT_NE(md.find("| us | fpfh | 20 | knn | 0."), std::string::npos) << md;
   EXPECT_EQ(md.find("could not be computed"), std::string::npos) << md;
   const std::string csv = readText(d / "work/grid/demo/results.csv");
-  EXPECT_NE(csv.find("us,fpfh,30,knn,0,,,,," + gapped + ",12 descriptors < K = 30\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("us,fpfh,30,knn,0,none,,,,,,," + gapped + ",12 descriptors < K = 30\n"), std::string::npos) << csv;
+  // the smoothed runs of the cell are gaps too (no report, no row), those of the others are there
+  EXPECT_EQ(csv.find("us,fpfh,30,knn,0,hmm"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("us,fpfh,20,knn,0,hmm,0."), std::string::npos) << csv;
   EXPECT_TRUE(fs::exists(d.path() / "work/runs/demo/us/fpfh/dict-train-k20/knn/report-test/report.json"));
 
   // the same stage now fails without a .gap: a failure, named
@@ -62,5 +65,6 @@ TEST(MakeGridGaps, GapIsAResultAndAFailureIsNot) {
   EXPECT_FALSE(fs::exists(d.path() / "work/runs/demo/us/fpfh/dict-train-k30/dictionary.h5.gap"));
   EXPECT_NE(r.output.find("failed without a gap"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(gapped), std::string::npos) << "says which\n" << r.output;
-  EXPECT_NE(readText(d / "work/grid/demo/results.md").find("1 runs could not be computed"), std::string::npos);
+  // the cell's report and its two smoothed reports (GRID_SMOOTH = hmm window)
+  EXPECT_NE(readText(d / "work/grid/demo/results.md").find("3 runs could not be computed"), std::string::npos);
 }

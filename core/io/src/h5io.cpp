@@ -115,9 +115,11 @@ template <> const H5::PredType& fileType<std::int64_t>() { return H5::PredType::
 template <> const H5::PredType& fileType<std::uint32_t>() { return H5::PredType::STD_U32LE; }
 template <> const H5::PredType& fileType<std::uint64_t>() { return H5::PredType::STD_U64LE; }
 
-// Variable-length strings live in HDF5's global heap, the one structure of
-// the file format without a checksum: each string dataset carries the XXH3
-// of its strings (each prefixed by its length) as attribute "xxh3", checked on read.
+// Strings are fixed-length (variable-length ones live in HDF5's global heap,
+// the one structure of the file format without a checksum), in chunks that
+// Fletcher32 covers; each string dataset also carries the XXH3 of its strings
+// (each prefixed by its length) as the fixed-length attribute "xxh3", checked
+// on read.
 std::string stringsDigest(const std::vector<std::string>& v) {
   std::string all;
   for (const auto& s : v) {
@@ -128,22 +130,28 @@ std::string stringsDigest(const std::vector<std::string>& v) {
   return hashBytes(all.data(), all.size());
 }
 
+H5::StrType fixedString(std::size_t n);
+
 void writeDigest(H5::DataSet& ds, const std::vector<std::string>& v) {
-  H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
-  t.setCset(H5T_CSET_UTF8);
-  H5::Attribute a = ds.createAttribute("xxh3", t, H5::DataSpace(H5S_SCALAR));
   const std::string d = stringsDigest(v);
-  const char* p = d.c_str();
-  a.write(t, &p);
+  const H5::StrType t = fixedString(d.size());
+  H5::Attribute a = ds.createAttribute("xxh3", t, H5::DataSpace(H5S_SCALAR));
+  a.write(t, d.data());
 }
 
-/// True when the digest matches (or the dataset has none: files of before).
+/// True when the digest matches. A missing digest, or one that is not a
+/// fixed-length string of the digest's size, does not match: reading a
+/// variable-length one would go through the unchecked global heap (a damaged
+/// heap crashed HDF5 there, found by the bit-flip fault test).
 bool digestMatches(const H5::DataSet& ds, const std::vector<std::string>& v) {
-  if (!ds.attrExists("xxh3")) return true;
+  if (!ds.attrExists("xxh3")) return false;
   H5::Attribute a = ds.openAttribute("xxh3");
-  std::string d;
-  a.read(a.getStrType(), d);
-  return d == stringsDigest(v);
+  const H5::StrType t = a.getStrType();
+  const std::string want = stringsDigest(v);
+  if (t.isVariableStr() || t.getSize() != want.size() || a.getSpace().getSimpleExtentNpoints() != 1) return false;
+  std::string d(want.size(), '\0');
+  a.read(t, d.data());
+  return d == want;
 }
 
 constexpr const char* kStringsDamaged = "damaged data (checksum mismatch of its strings)";

@@ -41,8 +41,10 @@ namespace semloc {
 namespace schema {
 
 // 2: chunked + filtered datasets; 3: HDF5 1.10 file format (checksummed
-// metadata), fixed-length strings in checksummed chunks and attributes
-inline constexpr std::int64_t kSchemaVersion = 3;
+// metadata), fixed-length strings in checksummed chunks and attributes;
+// 4: the strings' xxh3 digest fixed-length too (in 3 it was the one
+// variable-length attribute), recipes in histograms and models
+inline constexpr std::int64_t kSchemaVersion = 4;
 
 // root attributes
 inline constexpr const char* kArtifact = "semloc_artifact";
