@@ -17,9 +17,6 @@ find_package(HDF5 REQUIRED COMPONENTS C CXX)
 find_package(ZLIB REQUIRED)  # the deflate filter of our chunks, applied in parallel (h5io.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
-# PCL's OpenMP estimators whose code is compiled here (header templates:
-# HarrisKeypoint3D), so that one frame on its own can use every core
-find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(CLI11 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)

@@ -58,19 +58,13 @@ endif()
 semloc_layer(learn LAYERS io base)
 semloc_layer(report LAYERS learn io base)
 semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm)
-# OpenMP is on only where a PCL template with OpenMP loops is instantiated;
-# its thread count is always given (semloc::libraryThreads(): 1 inside the
-# batch stages' TBB frame tasks), so OpenMP and TBB threads never multiply.
-set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/plugins/src/detector_harris3d.cpp
-  PROPERTIES COMPILE_OPTIONS "${OpenMP_CXX_FLAGS}")
 semloc_layer(pipeline LAYERS plugins geometry learn io base)
 
 # Shared, so that the plug-ins' static registrations are always linked in and
 # every registry exists once.
 add_library(semloc_core SHARED ${CMAKE_CURRENT_SOURCE_DIR}/version.cpp)
 target_link_libraries(semloc_core PUBLIC
-  semloc_base semloc_io semloc_geometry semloc_learn semloc_report semloc_plugins semloc_pipeline
-  PRIVATE OpenMP::OpenMP_CXX)  # the runtime of detector_harris3d.cpp's OpenMP loops
+  semloc_base semloc_io semloc_geometry semloc_learn semloc_report semloc_plugins semloc_pipeline)
 
 # The command-line shell of the stages; not part of the core.
 add_library(semloc_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/src/stage.cpp)

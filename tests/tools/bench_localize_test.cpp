@@ -24,11 +24,11 @@ TEST(BenchLocalize, OneConfigurationPrintsTheSplitForOneAndTwoThreads) {
   const std::string md = fs::exists(out) ? readText(out) : "";
   ASSERT_EQ(r.exit_code, 0) << r.output << "\n--- stdout:\n" << md;
   EXPECT_NE(md.find("| configuration | threads | keypoints | read | normals | detect | describe | encode | classify | "
-                    "smooth | **total** | wall/frame |"),
+                    "smooth | **total** | slowest frame | wall/frame |"),
             std::string::npos)
       << md;
   // a row per thread count, every cell a number
-  const std::regex row(R"(\| us \+ fpfh, K=10 \| ([12]) \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \*\*\d+\*\* \| \d+ \|)");
+  const std::regex row(R"(\| us \+ fpfh, K=10 \| ([12]) \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \d+ \| \*\*\d+\*\* \| [0-9.]+ \([^)]+\) \| \d+ \|)");
   std::size_t rows = 0;
   for (std::sregex_iterator it(md.begin(), md.end(), row), end; it != end; ++it) ++rows;
   EXPECT_EQ(rows, 2u) << md;

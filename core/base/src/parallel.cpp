@@ -10,24 +10,11 @@
 
 namespace semloc {
 
-namespace {
-/// Depth of semloc parallel tasks on this thread (see libraryThreads).
-thread_local int t_task_depth = 0;
-struct InTask {
-  InTask() { ++t_task_depth; }
-  ~InTask() { --t_task_depth; }
-};
-}  // namespace
-
 void parallelFor(std::size_t n, const std::function<void(std::size_t)>& fn, std::size_t grain) {
   if (n == 0) return;
-  if (n == 1) {
-    InTask in;  // run inline, but inside a parallel loop all the same
-    return fn(0);
-  }
+  if (n == 1) return fn(0);
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n, grain == 0 ? 1 : grain),
                     [&](const tbb::blocked_range<std::size_t>& r) {
-                      InTask task;
                       for (std::size_t i = r.begin(); i != r.end(); ++i) fn(i);
                     });
 }
@@ -58,8 +45,7 @@ void orderedPipeline(std::size_t n, std::size_t in_flight, const StepFn& load, c
                                           }) &
           tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
                                                      [&](std::size_t i) {
-                                                       InTask task;
-                                                       if (work) work(i, i % in_flight);
+                                                                                        if (work) work(i, i % in_flight);
                                                        return i;
                                                      }) &
           tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t i) {
@@ -73,7 +59,5 @@ std::size_t maxConcurrency() {
   std::size_t n = c > 0 ? static_cast<std::size_t>(c) : 1;
   return limit > 0 ? std::min(n, static_cast<std::size_t>(limit)) : n;
 }
-
-std::size_t libraryThreads() { return t_task_depth > 0 ? 1 : maxConcurrency(); }
 
 }  // namespace semloc

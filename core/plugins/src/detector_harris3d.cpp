@@ -1,11 +1,23 @@
-// Detector "harris3d": pcl::HarrisKeypoint3D (Harris response of the normals'
-// covariance in a sphere) on the frame's normals, non-maximum suppression on,
-// no refinement, so every keypoint is a real cloud point. The response is
+// Detector "harris3d": the HARRIS response of pcl::HarrisKeypoint3D (the
+// normals' covariance in a sphere), PCL's numbers computed in parallel with
+// TBB (one frame on its own uses every core; inside a batch stage's frame task
+// the loops nest in the same pool), with PCL's non-maximum suppression and no
+// refinement, so every keypoint is a real cloud point. The response is
 // evaluated on the frame thinned to one real point per surface_voxel.
-#include <pcl/keypoints/harris_3d.h>
+//
+// Why not pcl::HarrisKeypoint3D itself: it rebuilds the kd-tree it is given
+// (Keypoint::initCompute), and run with OpenMP on every core for one frame
+// it took 0.65-0.88 s on office1 where this takes 0.51 s (2 threads,
+// tools/bench-localize; 1 thread: 0.90 s), OpenMP threads spinning against
+// TBB's. The
+// arithmetic below is PCL 1.13's, in the same order (calculateNormalCovar's
+// SSE lanes are plain float sums in neighbour order; responseHarris's
+// expression verbatim), on the same sorted kd-tree search: the keypoints and
+// responses are PCL's bit for bit (tests/core/plugins/detectors_test.cpp).
+#include <pcl/common/point_tests.h>
 #include <pcl/search/kdtree.h>
 
-#include <algorithm>
+#include <cmath>
 
 #include "semloc/error.hpp"
 #include "semloc/feature_support.hpp"
@@ -15,6 +27,45 @@
 
 namespace semloc {
 namespace {
+
+/// pcl::HarrisKeypoint3D::responseHarris at surface point i (0 when the
+/// covariance has zero trace), with calculateNormalCovar inlined.
+float harrisResponse(const Surface& s, std::size_t i, float radius, pcl::Indices& nn, std::vector<float>& d2) {
+  const PointT& p = (*s.cloud)[i];
+  if (!pcl::isFinite(p)) return 0.f;
+  s.tree->radiusSearch(p, radius, nn, d2);
+  // lanes of PCL's two SSE accumulators: xx xy xz (h) and yx yy yz (h), and zz
+  float xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
+  unsigned count = 0;
+  for (const auto k : nn) {
+    const pcl::Normal& n = (*s.normals)[static_cast<std::size_t>(k)];
+    if (!std::isfinite(n.normal_x)) continue;
+    xx = xx + n.normal_x * n.normal_x;
+    xy = xy + n.normal_y * n.normal_x;
+    xz = xz + n.normal_z * n.normal_x;
+    yy = yy + n.normal_y * n.normal_y;
+    yz = yz + n.normal_z * n.normal_y;
+    zz += n.normal_z * n.normal_z;
+    ++count;
+  }
+  float covar[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  if (count > 0) {
+    const float c = float(count);
+    covar[0] = xx / c;
+    covar[1] = xy / c;
+    covar[2] = xz / c;
+    covar[5] = yy / c;
+    covar[6] = yz / c;
+    covar[7] = zz / float(count);
+  }
+  const float trace = covar[0] + covar[5] + covar[7];
+  if (trace == 0) return 0.f;
+  const float det = covar [0] * covar [5] * covar [7] + 2.0f * covar [1] * covar [2] * covar [6]
+                  - covar [2] * covar [2] * covar [5]
+                  - covar [1] * covar [1] * covar [7]
+                  - covar [6] * covar [6] * covar [0];
+  return 0.04f + det - 0.04f * trace * trace;
+}
 
 class Harris3dDetector final : public Detector {
  public:
@@ -34,37 +85,44 @@ class Harris3dDetector final : public Detector {
     // cloud points with a finite normal, one per voxel
     const Surface s = makeSurface(frame, *normals, voxel_);
     if (s.empty()) return out;
-    using Harris = pcl::HarrisKeypoint3D<PointT, pcl::PointXYZI, pcl::Normal>;
-    Harris h(Harris::HARRIS, static_cast<float>(radius_), static_cast<float>(threshold_));
-    // PCL's OpenMP threads: 1 inside a batch stage's frame tasks, every core
-    // for a frame on its own (localize); the order is fixed below
-    h.setNumberOfThreads(static_cast<unsigned int>(libraryThreads()));
-    h.setInputCloud(s.cloud);
-    h.setNormals(s.normals);
-    h.setNonMaxSupression(nonmax_);
-    h.setRefine(false);
-    h.setRadius(static_cast<float>(radius_));
-    h.setThreshold(static_cast<float>(threshold_));
-    h.setSearchMethod(s.tree);
-    pcl::PointCloud<pcl::PointXYZI> kps;
-    h.compute(kps);
-    const auto kidx = h.getKeypointsIndices();
-    if (kidx->indices.size() != kps.size())
-      fail(frame.path, "harris3d: keypoint indices do not match the keypoints");
-    // with several threads PCL appends the maxima in any order: ascending
-    // surface index, the order of one thread
-    std::vector<std::size_t> order(kps.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(),
-              [&](std::size_t a, std::size_t b) { return kidx->indices[a] < kidx->indices[b]; });
-    for (const std::size_t k : order) {
-      const auto i = static_cast<std::size_t>(s.index[static_cast<std::size_t>(kidx->indices[k])]);
-      if (!pcl::isFinite(c[i]) || !std::isfinite(kps[k].intensity)) continue;
+    const std::size_t n = s.cloud->size();
+    const float radius = static_cast<float>(radius_), threshold = static_cast<float>(threshold_);
+    std::vector<float> response(n);
+    parallelBlocks(n, 512, [&](std::size_t a, std::size_t b) {
+      pcl::Indices nn;
+      std::vector<float> d2;
+      for (std::size_t i = a; i < b; ++i) response[i] = harrisResponse(s, i, radius, nn, d2);
+    });
+    // PCL's non-maximum suppression: over threshold and no neighbour within
+    // radius with a strictly larger response
+    std::vector<unsigned char> keep(n, 0);
+    if (nonmax_) {
+      parallelBlocks(n, 512, [&](std::size_t a, std::size_t b) {
+        pcl::Indices nn;
+        std::vector<float> d2;
+        for (std::size_t i = a; i < b; ++i) {
+          if (!std::isfinite(response[i]) || response[i] < threshold) continue;
+          s.tree->radiusSearch(static_cast<pcl::index_t>(i), radius, nn, d2);
+          bool is_max = true;
+          for (const auto k : nn)
+            if (response[i] < response[static_cast<std::size_t>(k)]) {
+              is_max = false;
+              break;
+            }
+          keep[i] = is_max;
+        }
+      });
+    } else {
       // without non-maximum suppression PCL returns every point; keep the ones over threshold
-      if (!nonmax_ && kps[k].intensity < threshold_) continue;
+      for (std::size_t i = 0; i < n; ++i) keep[i] = std::isfinite(response[i]) && response[i] >= threshold;
+    }
+    for (std::size_t k = 0; k < n; ++k) {  // ascending surface index
+      if (!keep[k]) continue;
+      const auto i = static_cast<std::size_t>(s.index[k]);
+      if (!pcl::isFinite(c[i])) continue;
       out.xyz.insert(out.xyz.end(), {c[i].x, c[i].y, c[i].z});
       out.index.push_back(static_cast<std::int64_t>(i));
-      out.response.push_back(kps[k].intensity);
+      out.response.push_back(response[k]);
     }
     return out;
   }
@@ -93,8 +151,8 @@ ParamSpecs harrisSpecs() {
 }  // namespace semloc
 
 SEMLOC_REGISTER(Detector, {"harris3d",
-                           "Harris 3D (pcl::HarrisKeypoint3D, HARRIS response) on the frame's normals, "
-                           "non-maximum suppression, keypoints are cloud points",
+                           "Harris 3D (pcl::HarrisKeypoint3D's HARRIS response, computed in parallel) on the "
+                           "frame's normals, non-maximum suppression, keypoints are cloud points",
                            semloc::harrisSpecs(),
                            [](const semloc::Params& p) -> std::unique_ptr<semloc::Detector> {
                              return std::make_unique<semloc::Harris3dDetector>(p);

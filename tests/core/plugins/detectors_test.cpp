@@ -12,7 +12,11 @@
 #include <tuple>
 
 #include "semloc/cloud.hpp"
+#include <pcl/keypoints/harris_3d.h>
+
 #include "semloc/error.hpp"
+#include "semloc/feature_support.hpp"
+#include "semloc/normals.hpp"
 #include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
 #include "test_support.hpp"
@@ -169,20 +173,51 @@ TEST(Detectors, Deterministic) {
   }
 }
 
-TEST(Detectors, Harris3dAloneUsesEveryCoreAndGivesTheBatchKeypoints) {
-  // on its own (localize) harris3d runs PCL's OpenMP loops on every core; in a
-  // batch stage's frame task on one: the same keypoints in the same order
-  ASSERT_EQ(libraryThreads(), maxConcurrency());
+TEST(Detectors, Harris3dIsPclsHarrisKeypoint3DBitForBit) {
+  // semloc's parallel harris3d against pcl::HarrisKeypoint3D (HARRIS, no
+  // refinement, non-maximum suppression) on the same thinned surface
+  for (const char* name : {"office1.pcd", "table_scene_mug_stereo_textured.pcd", "five_people.pcd"}) {
+    SCOPED_TRACE(name);
+    const auto& f = frame(test::kinectDir() + "/" + name);
+    const auto& info = DetectorRegistry::instance().get("harris3d");
+    const Params p = resolveParams(info.params, {}, "harris3d");
+    const auto normals = computeNormals(f, p);
+    const Surface s = makeSurface(f, *normals, p.num("surface_voxel"));
+    using Harris = pcl::HarrisKeypoint3D<PointT, pcl::PointXYZI, pcl::Normal>;
+    Harris h(Harris::HARRIS, static_cast<float>(p.num("radius")), static_cast<float>(p.num("threshold")));
+    h.setNumberOfThreads(1);
+    h.setInputCloud(s.cloud);
+    h.setNormals(s.normals);
+    h.setNonMaxSupression(true);
+    h.setRefine(false);
+    h.setSearchMethod(s.tree);
+    pcl::PointCloud<pcl::PointXYZI> kps;
+    h.compute(kps);
+    const auto kidx = h.getKeypointsIndices();
+    std::vector<std::pair<std::int64_t, float>> want;  // (cloud index, response) in surface order
+    for (std::size_t k = 0; k < kps.size(); ++k)
+      want.emplace_back(s.index[static_cast<std::size_t>(kidx->indices[k])], kps[k].intensity);
+    std::sort(want.begin(), want.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    const KeypointList got = makeDetector("harris3d")->detect(f);
+    ASSERT_EQ(got.size(), want.size());
+    EXPECT_GT(got.size(), 10u);
+    for (std::size_t k = 0; k < want.size(); ++k) {
+      ASSERT_EQ(got.index[k], want[k].first) << k;
+      ASSERT_EQ(std::memcmp(&got.response[k], &want[k].second, sizeof(float)), 0) << k;
+    }
+  }
+}
+
+TEST(Detectors, Harris3dAloneAndInsideABatchTaskGiveTheSameKeypoints) {
+  // on its own (localize) harris3d's loops take every core; in a batch
+  // stage's frame task they nest in the same pool: the same keypoints in the same order
   const auto& f = frame(test::kinectDir() + "/office1.pcd");
   const auto d = makeDetector("harris3d");
   const KeypointList alone = d->detect(f);
   KeypointList in_task;
-  std::size_t threads_in_task = 0;
-  parallelFor(1, [&](std::size_t) {
-    threads_in_task = libraryThreads();
-    in_task = d->detect(f);
+  parallelFor(2, [&](std::size_t i) {
+    if (i == 0) in_task = d->detect(f);
   });
-  EXPECT_EQ(threads_in_task, 1u);
   ASSERT_GT(alone.size(), 100u);
   EXPECT_EQ(alone.index, in_task.index);
   EXPECT_EQ(alone.xyz, in_task.xyz);

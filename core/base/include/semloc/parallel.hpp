@@ -33,11 +33,4 @@ void orderedPipeline(std::size_t n, std::size_t in_flight, const StepFn& load, c
 /// Threads the current arena may use (the --threads limit, or the cores).
 std::size_t maxConcurrency();
 
-/// Threads a library call with its own threading (PCL's OpenMP estimators)
-/// may use here: 1 inside a task of parallelFor / parallelBlocks /
-/// orderedPipeline (the frames of a batch stage already keep every core busy,
-/// and threads would multiply), maxConcurrency() outside (one frame on its
-/// own, as in localize, must use every core).
-std::size_t libraryThreads();
-
 }  // namespace semloc
