@@ -40,6 +40,21 @@ inline Toy toyData(int n_classes, int per_class, std::size_t dim, double overlap
   return t;
 }
 
+/// The rows of class c first (in their order), then the others: a "walk"
+/// whose first room is c alone, for block folds that lack a class.
+inline Toy classFirst(const Toy& toy, std::int32_t c) {
+  Toy t;
+  t.x.cols = toy.x.cols;
+  for (bool first : {true, false})
+    for (std::size_t i = 0; i < toy.x.rows; ++i)
+      if ((toy.y[i] == c) == first) {
+        t.x.data.insert(t.x.data.end(), toy.x.row(i), toy.x.row(i) + t.x.cols);
+        t.y.push_back(toy.y[i]);
+        ++t.x.rows;
+      }
+  return t;
+}
+
 inline HistogramSet toHistogramSet(const Toy& t, int n_classes, const std::string& sequence) {
   HistogramSet h;
   h.prov.stage = "test";

@@ -218,16 +218,8 @@ TEST(Validation, BlocksExposeTheLeakOfNearDuplicateFrames) {
 // lacks that class and its test part holds nothing else. Every classifier is
 // still fitted with the full class count and predicts; the fold scores 0.
 TEST(Validation, ClassAbsentFromABlockFoldsTrainingPart) {
-  const auto toy = semloc::test::toyData(3, 10, 8, 0.0, 3);
-  semloc::test::Toy t;  // class 2 first (frames 0-9), then classes 0 and 1 alternating (10-29)
-  t.x.cols = toy.x.cols;
-  for (bool two : {true, false})
-    for (std::size_t i = 0; i < toy.x.rows; ++i)
-      if ((toy.y[i] == 2) == two) {
-        t.x.data.insert(t.x.data.end(), toy.x.row(i), toy.x.row(i) + t.x.cols);
-        t.y.push_back(toy.y[i]);
-        ++t.x.rows;
-      }
+  // class 2 first (frames 0-9), then classes 0 and 1 alternating (10-29)
+  const auto t = semloc::test::classFirst(semloc::test::toyData(3, 10, 8, 0.0, 3), 2);
   const auto f = makeFolds(t.y, 3, 3, "blocks", 1);
   for (std::size_t i = 0; i < t.y.size(); ++i) ASSERT_EQ(f[i] == 0, t.y[i] == 2) << i;
   for (const auto& [name, overrides] : std::vector<std::pair<std::string, std::vector<std::string>>>{

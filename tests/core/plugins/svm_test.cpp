@@ -16,6 +16,7 @@
 
 using namespace semloc;
 using semloc::test::Toy;
+using semloc::test::classFirst;
 using semloc::test::toyData;
 
 static std::unique_ptr<Classifier> makeSvm(const std::vector<std::string>& overrides) {
@@ -305,16 +306,7 @@ TEST(Svm, RandomCvSplitReproducesTheStratifiedGridSearch) {
 // The rows of one room come in a run; a block of the grid search may then
 // hold a class its training part lacks, or leave a training part of one class.
 TEST(Svm, GridSearchBlocksWithClassesAbsentFromTraining) {
-  const auto toy = toyData(3, 10, 8, 0.0, 7);
-  Toy t;  // class 2 in rows 0-9 only, then classes 0 and 1 alternating
-  t.x.cols = toy.x.cols;
-  for (bool two : {true, false})
-    for (std::size_t i = 0; i < toy.x.rows; ++i)
-      if ((toy.y[i] == 2) == two) {
-        t.x.data.insert(t.x.data.end(), toy.x.row(i), toy.x.row(i) + t.x.cols);
-        t.y.push_back(toy.y[i]);
-        ++t.x.rows;
-      }
+  const Toy t = classFirst(toyData(3, 10, 8, 0.0, 7), 2);  // class 2 in rows 0-9 only, then classes 0 and 1 alternating
   auto svm = makeSvm({"cv_folds=3"});  // blocks of 10: the first is class 2 only
   ASSERT_NO_THROW(svm->fit(t.x, t.y, 3));
   const Json info = svm->fitInfo();
