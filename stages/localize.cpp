@@ -29,10 +29,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "hmm", "window"}))
       ->capture_default_str();
   a.add_option("--prior", so.prior, "smoothing: prior count per transition-matrix cell")
-      ->check(CLI::NonNegativeNumber)
+      ->check(StageCli::finiteNonNegative())
       ->capture_default_str();
   a.add_option("--floor", so.floor, "smoothing: smallest emission probability of a class")
-      ->check(CLI::Range(0.0, 0.5))
+      ->check(StageCli::smoothingFloor())
       ->capture_default_str();
   a.add_option("--window", so.window, "smoothing: frames of the window vote")
       ->check(StageCli::positive())

@@ -15,35 +15,6 @@
 
 namespace {
 
-// A finite number >= 0 (CLI11's NonNegativeNumber lets "nan" and "inf" through).
-const CLI::Validator kFiniteNonNegative(
-    [](std::string& v) -> std::string {
-      try {
-        std::size_t used = 0;
-        const double d = std::stod(v, &used);
-        if (used != v.size()) return "'" + v + "' is not a number";
-        if (!std::isfinite(d) || d < 0) return "'" + v + "' must be a finite number >= 0";
-      } catch (const std::exception&) {
-        return "'" + v + "' is not a number";
-      }
-      return {};
-    },
-    "NUMBER>=0", "finite non-negative");
-
-const CLI::Validator kUnitInterval(
-    [](std::string& v) -> std::string {
-      try {
-        std::size_t used = 0;
-        const double d = std::stod(v, &used);
-        if (used != v.size()) return "'" + v + "' is not a number";
-        if (!std::isfinite(d) || d < 0 || d >= 1) return "'" + v + "' must be in [0, 1) (and below 1/classes)";
-      } catch (const std::exception&) {
-        return "'" + v + "' is not a number";
-      }
-      return {};
-    },
-    "[0,1/C)", "floor");
-
 std::string classCodes(const semloc::ClassList& c) {
   std::string s;
   for (const auto& code : c.code) s += (s.empty() ? "" : ", ") + code;
@@ -77,11 +48,11 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"hmm", "window", "none"}));
   cli.app()
       .add_option("--prior", o.prior, "pseudo-count added to every transition and initial count")
-      ->check(kFiniteNonNegative)
+      ->check(semloc::StageCli::finiteNonNegative())
       ->capture_default_str();
   cli.app()
       .add_option("--floor", o.floor, "hmm: smallest emission probability of a class, in [0, 1/classes)")
-      ->check(kUnitInterval)
+      ->check(semloc::StageCli::smoothingFloor())
       ->capture_default_str();
   cli.app()
       .add_option("--window", o.window, "window: frames in the majority vote, this one included")
@@ -93,7 +64,7 @@ int main(int argc, char** argv) {
       .add_option("--reset-gap", reset_gap,
                   "restart the filter where consecutive timestamps differ by more than this many seconds "
                   "(0 = never; needs --manifest with timestamps)")
-      ->check(kFiniteNonNegative)
+      ->check(semloc::StageCli::finiteNonNegative())
       ->capture_default_str();
   cli.app().add_option("--out", out, "smoothed predictions artifact (.h5) to write")->required();
   return cli.run(argc, argv, [&] {

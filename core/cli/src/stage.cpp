@@ -6,6 +6,7 @@
 
 #include <malloc.h>
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -36,6 +37,25 @@ std::string decimalProblem(const std::string& v, bool positive, bool non_negativ
   return {};
 }
 
+// Real numbers: finite (CLI11's NonNegativeNumber and Range let "nan" and
+// "inf" through) and in [lo, hi) (hi < 0: no upper bound).
+std::string realProblem(const std::string& v, double lo, double hi, const char* what) {
+  try {
+    std::size_t used = 0;
+    const double d = std::stod(v, &used);
+    if (used != v.size()) return "'" + v + "' is not a number";
+    if (!std::isfinite(d) || d < lo || (hi >= 0 && d >= hi)) return "'" + v + "' must be " + what;
+  } catch (const std::exception&) {
+    return "'" + v + "' is not a number";
+  }
+  return {};
+}
+
+const CLI::Validator kFiniteNonNegative([](std::string& v) { return realProblem(v, 0, -1, "a finite number >= 0"); },
+                                        "NUMBER>=0", "finite non-negative");
+const CLI::Validator kUnitInterval([](std::string& v) { return realProblem(v, 0, 1, "in [0, 1) (and below 1/classes)"); },
+                                   "[0,1/C)", "floor");
+
 const CLI::Validator kDecimal([](std::string& v) { return decimalProblem(v, false, false); }, "DECIMAL", "decimal");
 const CLI::Validator kPositive([](std::string& v) { return decimalProblem(v, true, false); }, "INT>0", "positive");
 const CLI::Validator kNonNegative([](std::string& v) { return decimalProblem(v, false, true); }, "INT>=0",
@@ -51,6 +71,8 @@ StageCli::StageCli(std::string name, std::string description)
 const CLI::Validator& StageCli::decimal() { return kDecimal; }
 const CLI::Validator& StageCli::positive() { return kPositive; }
 const CLI::Validator& StageCli::nonNegative() { return kNonNegative; }
+const CLI::Validator& StageCli::finiteNonNegative() { return kFiniteNonNegative; }
+const CLI::Validator& StageCli::smoothingFloor() { return kUnitInterval; }
 
 int& StageCli::threadsOption() {
   app_.add_option("--threads", threads_, "worker threads (0 = all cores); output does not depend on it")

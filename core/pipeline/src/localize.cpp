@@ -135,33 +135,26 @@ Localization Localizer::localize(const std::string& path) {
   Localization out;
   out.frame = path;
   auto t = Clock::now();
-  const FrameCloud frame = loadFrame(path, run_.camera);
-  if (feature_->needsColor() && !frame.has_color)
-    fail(path, "feature " + run_.feature + " needs colour but the cloud has no rgb/rgba field");
+  const FrameCloud frame = loadForFeature(path, run_.camera, *feature_, run_.feature);
   out.ms.read = msSince(t);
+  // the feature's normals first: a detector with the same normal parameters
+  // (harris3d) then finds them computed (FrameCloud::normals_memo)
+  t = Clock::now();
+  const auto normals = normalsFor(*feature_, frame, run_.normal_params);
+  out.ms.normals = msSince(t);
+  const int dim = feature_->dim();
 
   std::vector<float> row;
-  if (run_.global) {
-    t = Clock::now();
-    auto normals = feature_->needsNormals() ? computeNormals(frame, run_.normal_params) : std::make_shared<const Normals>();
-    out.ms.normals = msSince(t);
+  if (run_.global) {  // as describe's global path
     t = Clock::now();
     KeypointList none;
     FeatureOutput o = feature_->compute(FeatureInput{frame, *normals, none});
     out.ms.describe = msSince(t);
-    const auto dim = static_cast<std::size_t>(feature_->dim());
-    if (o.values.size() != o.keypoint.size() * dim || o.keypoint.size() > 1)
-      fail(path, "global feature " + run_.feature + " gave an inconsistent output");
-    for (float v : o.values)
-      if (!std::isfinite(v)) fail(path, "feature " + run_.feature + " returned a non-finite value");
+    checkFeatureOutput(o, dim, path, run_.feature, 0);
+    if (o.keypoint.size() > 1) fail(path, "global feature " + run_.feature + " gave several descriptors");
     out.descriptors = o.keypoint.size();
-    row = out.descriptors ? o.values : std::vector<float>(dim, 0.f);
+    row = out.descriptors ? o.values : std::vector<float>(static_cast<std::size_t>(dim), 0.f);
   } else {
-    // the feature's normals first: a detector with the same normal parameters
-    // (harris3d) then finds them computed (FrameCloud::normals_memo)
-    t = Clock::now();
-    auto normals = feature_->needsNormals() ? computeNormals(frame, run_.normal_params) : std::make_shared<const Normals>();
-    out.ms.normals = msSince(t);
     t = Clock::now();
     const KeypointList k = detector_->detect(frame);
     out.ms.detect = msSince(t);
@@ -171,11 +164,7 @@ Localization Localizer::localize(const std::string& path) {
       t = Clock::now();
       o = feature_->compute(FeatureInput{frame, *normals, k});
       out.ms.describe = msSince(t);
-      const auto dim = static_cast<std::size_t>(feature_->dim());
-      if (o.values.size() != o.keypoint.size() * dim)
-        fail(path, "feature " + run_.feature + " returned an inconsistent output");
-      for (float v : o.values)
-        if (!std::isfinite(v)) fail(path, "feature " + run_.feature + " returned a non-finite value");
+      checkFeatureOutput(o, dim, path, run_.feature, k.size());
     }
     out.descriptors = o.keypoint.size();
     t = Clock::now();

@@ -40,6 +40,8 @@ StageTotals complete(Writer& writer, Progress& progress, StageTotals t, std::siz
   return t;
 }
 
+}  // namespace
+
 FrameCloud loadForFeature(const std::string& path, const Camera& camera, const Feature& f,
                           const std::string& feature) {
   auto frame = loadFrame(path, camera);
@@ -48,8 +50,8 @@ FrameCloud loadForFeature(const std::string& path, const Camera& camera, const F
   return frame;
 }
 
-void checkOutput(const FeatureOutput& o, int dim, const std::string& path, const std::string& feature,
-                 std::size_t nkp) {
+void checkFeatureOutput(const FeatureOutput& o, int dim, const std::string& path, const std::string& feature,
+                        std::size_t nkp) {
   if (o.values.size() != o.keypoint.size() * static_cast<std::size_t>(dim))
     fail(path, "feature " + feature + " returned " + std::to_string(o.values.size()) + " values for " +
                    std::to_string(o.keypoint.size()) + " descriptors of dimension " + std::to_string(dim));
@@ -62,8 +64,6 @@ void checkOutput(const FeatureOutput& o, int dim, const std::string& path, const
 std::shared_ptr<const Normals> normalsFor(const Feature& f, const FrameCloud& frame, const Params& normal_params) {
   return f.needsNormals() ? computeNormals(frame, normal_params) : std::make_shared<const Normals>();
 }
-
-}  // namespace
 
 StageTotals detectSequence(const Manifest& m, const std::string& sequence, const std::string& detector,
                            const Params& params, const Provenance& prov, const std::string& out,
@@ -167,7 +167,7 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
         if (k.size() == 0) return;  // empty, not missing
         auto normals = normalsFor(*f, frame, normal_params);
         slot[s].o = f->compute(FeatureInput{frame, *normals, k});
-        checkOutput(slot[s].o, dim, frame.path, feature, k.size());
+        checkFeatureOutput(slot[s].o, dim, frame.path, feature, k.size());
       },
       [&](std::size_t, std::size_t s) {
         auto& sl = slot[s];
@@ -213,7 +213,7 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
         auto normals = normalsFor(*f, frame, normal_params);
         KeypointList none;
         slot[s] = f->compute(FeatureInput{frame, *normals, none});
-        checkOutput(slot[s], dim, frame.path, feature, 0);
+        checkFeatureOutput(slot[s], dim, frame.path, feature, 0);
         if (slot[s].keypoint.size() > 1) fail(frame.path, "global feature " + feature + " gave several descriptors");
       },
       [&](std::size_t, std::size_t s) {

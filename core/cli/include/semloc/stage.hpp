@@ -34,6 +34,10 @@ class StageCli {
   /// Decimal integers >= 1 and >= 0; messages never print a 300-digit bound.
   static const CLI::Validator& positive();
   static const CLI::Validator& nonNegative();
+  /// Real numbers: finite and >= 0; finite and in [0, 1) (the smoothing
+  /// floor, which smooth and localize then check against 1/classes).
+  static const CLI::Validator& finiteNonNegative();
+  static const CLI::Validator& smoothingFloor();
 
   /// Exit status of every stage: 0 done, 1 error (a file or its content; the
   /// message names it), 2 usage error (options), 3 gap (the data cannot

@@ -12,6 +12,7 @@
 #include "semloc/kmeans.hpp"
 #include "semloc/manifest.hpp"
 #include "semloc/model.hpp"
+#include "semloc/plugins.hpp"
 #include "semloc/schema.hpp"
 
 namespace semloc {
@@ -31,6 +32,20 @@ struct StageTotals {
 /// new frame to get the same descriptors. detector "none" for global features.
 std::string describeRecipe(const std::string& detector, const Json& detector_params, const std::string& feature,
                            const Params& feature_params, const Params& normal_params, const Camera& camera);
+
+/// A frame for a feature: loadFrame, and an error naming the file when the
+/// feature needs colour and the cloud has none.
+FrameCloud loadForFeature(const std::string& path, const Camera& camera, const Feature& f,
+                          const std::string& feature);
+
+/// The normals a feature reads (computeNormals; an empty cloud for features
+/// that read none).
+std::shared_ptr<const Normals> normalsFor(const Feature& f, const FrameCloud& frame, const Params& normal_params);
+
+/// Throws naming `path` unless a feature's output is consistent: dim values
+/// per descriptor, all finite, keypoint indices in [-1, nkp).
+void checkFeatureOutput(const FeatureOutput& o, int dim, const std::string& path, const std::string& feature,
+                        std::size_t nkp);
 
 /// describe's one-line warning when more than half of the keypoints were
 /// dropped, with the likely cause (the support radius against the point
