@@ -33,6 +33,18 @@
 ##   GRID_SMOOTH = hmm window   smoothing methods reported beside every run (empty = none)
 ##   GRID_OUT = $(WORK)/grid/<data>   results.csv, results.md, fig5.svg
 ##
+##   Frame shards and cluster jobs (docs/cluster.md):
+##   SHARDS = 1        detect and describe of each sequence as SHARDS jobs on contiguous
+##                     frame ranges, joined by merge (byte for byte the unsharded artifact)
+##   KEEP_SHARDS = 0   1: keep the shard files after merging (default: removed)
+##   RUN = (empty)     prefix of every stage command, e.g. RUN='$(SRUN)' (srun below) or
+##                     RUN='srun -p long --mem=$(MEM_$(STAGE_NAME))'; STAGE_NAME is the stage
+##   SRUN = srun --job-name=semloc-<stage> --cpus-per-task=$(THREADS) --mem=$(MEM_<stage>) $(SRUN_OPTS)
+##                     (needs THREADS=n: the cores of one job)
+##   SRUN_OPTS         further srun options, e.g. "--partition=cpu --time=4:00:00"
+##   MEM_<stage>       memory per job: detect 1G, describe 2G, merge 512M, cluster 2G, encode 1G,
+##                     train 4G, classify 1G, smooth 512M, score 512M
+##
 ##   Robot side (make -f Makefile.pipeline localize FRAMES='a.pcd b.pcd'):
 ##   FRAMES            PCD files to localize with the run's model (empty: paths read from stdin);
 ##                     one JSON line per frame on stdout, SMOOTH/SMOOTH_OPTS apply online
@@ -52,6 +64,9 @@ SMOOTH ?= none
 $(if $(filter-out 1,$(words $(SMOOTH)))$(filter-out none hmm window,$(SMOOTH)),$(error SMOOTH=$(SMOOTH): expected none, hmm or window))
 WORK ?= work
 THREADS ?= 0
+SHARDS ?= 1
+KEEP_SHARDS ?= 0
+RUN ?=
 SEED ?= 1
 BUILD ?= $(SEMLOC_ROOT)/build
 BIN := $(BUILD)/bin
@@ -65,6 +80,23 @@ GLOBAL_FEATURES := esf
 semloc_decimal = $(if $(shell printf '%s' '$(1)' | grep -Ex '[1-9][0-9]*'),,$(error $(2)=$(1): expected a positive decimal integer without leading zeros))
 $(call semloc_decimal,$(DICT),DICT)
 $(if $(filter-out 0,$(THREADS)),$(call semloc_decimal,$(THREADS),THREADS))
+$(call semloc_decimal,$(SHARDS),SHARDS)
+
+# ---- cluster jobs: RUN='$(SRUN)' runs every stage command with srun, asking
+# for THREADS cores and the stage's memory (MEM_<stage>: generous against the
+# peaks measured at 640x480, docs/cluster.md; raise them for your frames).
+MEM_detect ?= 1G
+MEM_describe ?= 2G
+MEM_merge ?= 512M
+MEM_cluster ?= 2G
+MEM_encode ?= 1G
+MEM_train ?= 4G
+MEM_classify ?= 1G
+MEM_smooth ?= 512M
+MEM_score ?= 512M
+SRUN_OPTS ?=
+SRUN = srun --job-name=semloc-$(STAGE_NAME) --cpus-per-task=$(SRUN_CPUS) --mem=$(MEM_$(STAGE_NAME)) $(SRUN_OPTS)
+SRUN_CPUS = $(if $(filter 0,$(THREADS)),$(error RUN uses SRUN, which needs THREADS=n (the cores each job asks for; THREADS=0 means all cores of whichever node)),$(THREADS))
 
 # ---- file names Make can carry
 # A target or prerequisite cannot hold whitespace, and these characters mean

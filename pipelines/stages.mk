@@ -34,24 +34,58 @@ $(if $(SEMLOC_DRY),\
     { cmp -s $(call semloc_q,$(1).new) $(call semloc_q,$(1)) || mv -f $(call semloc_q,$(1).new) $(call semloc_q,$(1)); }; rm -f $(call semloc_q,$(1).new)))
 endef
 
-STAGE = $(BIN)/$(1) --threads $(THREADS)
+# ---- how a stage command runs: $(call STAGE,name) is "$(RUN) $(BIN)/name
+# --threads $(THREADS)", with STAGE_NAME set to the stage's name while RUN is
+# expanded, so that a job prefix can ask per stage (RUN='$(SRUN)' below; see
+# docs/cluster.md). Every stage recipe goes through it.
+STAGE_RUN = $(foreach STAGE_NAME,$(1),$(RUN))
+STAGE = $(call STAGE_RUN,$(1)) $(BIN)/$(1) --threads $(THREADS)
+STAGE_NOTHREADS = $(call STAGE_RUN,$(1)) $(BIN)/$(1)
+
+# ---- frame shards (SHARDS=n): detect and describe of one sequence as n jobs
+# on contiguous frame ranges (--shard i/n), joined by merge into the file the
+# unsharded stage writes. Shards are kept where they are made
+# (<artifact folder>/shards/) until the merge succeeded, so that a rerun after
+# an interruption computes only the missing ones; merge then removes them
+# (KEEP_SHARDS=1 keeps them). They are .SECONDARY: once merged, their absence
+# does not make the artifact stale.
+shard_ids := $(if $(filter-out 1,$(SHARDS)),$(shell seq 0 $$(( $(SHARDS) - 1 ))))
+shard_path = $(dir $(1))shards/$(basename $(notdir $(1))).$(2)of$(SHARDS).h5
+shard_paths = $(foreach i,$(shard_ids),$(call shard_path,$(1),$(i)))
+
+# $(call sharded_rule,target,prerequisites,stage,command options): the rule of
+# a per-frame artifact, whole or in shards
+sharded_rule = $(if $(shard_ids),$(call sharded_rule_n,$(1),$(2),$(3),$(4)),$(call sharded_rule_1,$(1),$(2),$(3),$(4)))
+define sharded_rule_1
+$(1): $(2) | $(BUILD_STAMP)
+	$(call STAGE,$(3)) $(4) --out $$@
+endef
+define sharded_rule_n
+$(1): $(call shard_paths,$(1)) | $(BUILD_STAMP)
+	$(call STAGE,merge) --out $$@ $$^$(if $(filter-out 0,$(KEEP_SHARDS)),, && rm -f $$^)
+.SECONDARY: $(call shard_paths,$(1))
+$(foreach i,$(shard_ids),$(call sharded_rule_shard,$(1),$(2),$(3),$(4),$(i)))
+endef
+define sharded_rule_shard
+$(call shard_path,$(1),$(5)): $(2) | $(BUILD_STAMP)
+	@mkdir -p $$(@D)
+	$(call STAGE,$(3)) $(4) --shard $(5)/$(SHARDS) --out $$@
+
+endef
 
 # ---- detect: keypoints of one sequence
 define rules_detect # det seq
-$(call keypoints,$(1),$(2)): $(DATA) $$(SEMLOC_CLOUDS_$(2)) $(call det_dir,$(1))/detect.opts | $(BUILD_STAMP)
-	$(call STAGE,detect) --manifest $(DATA) --sequence $(2) --detector $(1) $(DETECT_OPTS) $(DETECT_OPTS_$(1)) --out $$@
+$(call sharded_rule,$(call keypoints,$(1),$(2)),$(DATA) $$(SEMLOC_CLOUDS_$(2)) $(call det_dir,$(1))/detect.opts,detect,--manifest $(DATA) --sequence $(2) --detector $(1) $(DETECT_OPTS) $(DETECT_OPTS_$(1)))
 endef
 
 # ---- describe: local descriptors of one sequence
 define rules_describe # det feat seq
-$(call descriptors,$(1),$(2),$(3)): $(call keypoints,$(1),$(3)) $$(SEMLOC_CLOUDS_$(3)) $(call feat_dir,$(1),$(2))/describe.opts | $(BUILD_STAMP)
-	$(call STAGE,describe) --manifest $(DATA) --keypoints $$< --feature $(2) $(DESCRIBE_OPTS) $(DESCRIBE_OPTS_$(2)) --out $$@
+$(call sharded_rule,$(call descriptors,$(1),$(2),$(3)),$(call keypoints,$(1),$(3)) $$(SEMLOC_CLOUDS_$(3)) $(call feat_dir,$(1),$(2))/describe.opts,describe,--manifest $(DATA) --keypoints $(call keypoints,$(1),$(3)) --feature $(2) $(DESCRIBE_OPTS) $(DESCRIBE_OPTS_$(2)))
 endef
 
 # ---- describe: a global feature straight from the manifest
 define rules_describe_global # feat seq
-$(call histograms,,$(1),,$(2)): $(DATA) $$(SEMLOC_CLOUDS_$(2)) $(call feat_dir,,$(1))/describe.opts | $(BUILD_STAMP)
-	$(call STAGE,describe) --manifest $(DATA) --sequence $(2) --feature $(1) $(DESCRIBE_OPTS) $(DESCRIBE_OPTS_$(1)) --out $$@
+$(call sharded_rule,$(call histograms,,$(1),,$(2)),$(DATA) $$(SEMLOC_CLOUDS_$(2)) $(call feat_dir,,$(1))/describe.opts,describe,--manifest $(DATA) --sequence $(2) --feature $(1) $(DESCRIBE_OPTS) $(DESCRIBE_OPTS_$(1)))
 endef
 
 # ---- cluster and encode
@@ -71,16 +105,16 @@ $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5: $(call histograms,$(1),$(2),$(3),$
 $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5: $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 $(call histograms,$(1),$(2),$(3),$(TEST_SEQ)) | $(BUILD_STAMP)
 	$(call STAGE,classify) --model $$< --histograms $(call histograms,$(1),$(2),$(3),$(TEST_SEQ)) --out $$@
 $(call report_dir,$(1),$(2),$(3),$(4))/report.json: $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5 | $(BUILD_STAMP)
-	$(BIN)/score --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4)) --run-info $(call run_info,$(1),$(2),$(3),$(4))
+	$(call STAGE_NOTHREADS,score) --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4)) --run-info $(call run_info,$(1),$(2),$(3),$(4))
 endef
 
 # ---- smooth (SMOOTH=hmm|window): the predictions in frame order (the manifest's
 # timestamps when it has them), with the transitions of the model's training labels
 define rules_smooth # det feat k cls method
 $(call smooth_dir,$(1),$(2),$(3),$(4),$(5))/predictions-$(TEST_SEQ).h5: $(call cls_dir,$(1),$(2),$(3),$(4))/predictions-$(TEST_SEQ).h5 $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 $(DATA) $(RUNS)/smooth-$(5).opts | $(BUILD_STAMP)
-	$(BIN)/smooth --predictions $$< --model $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 --manifest $(DATA) --method $(5) $(SMOOTH_OPTS) --out $$@
+	$(call STAGE_NOTHREADS,smooth) --predictions $$< --model $(call cls_dir,$(1),$(2),$(3),$(4))/model.h5 --manifest $(DATA) --method $(5) $(SMOOTH_OPTS) --out $$@
 $(call report_dir,$(1),$(2),$(3),$(4),$(5))/report.json: $(call smooth_dir,$(1),$(2),$(3),$(4),$(5))/predictions-$(TEST_SEQ).h5 | $(BUILD_STAMP)
-	$(BIN)/score --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4),$(5)) --run-info $(call run_info,$(1),$(2),$(3),$(4),$(5))
+	$(call STAGE_NOTHREADS,score) --predictions $$< --out-dir $(call report_dir,$(1),$(2),$(3),$(4),$(5)) --run-info $(call run_info,$(1),$(2),$(3),$(4),$(5))
 endef
 
 # define a rule set once, however many runs ask for it

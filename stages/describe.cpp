@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   a.add_option("--normal-param", normal_overrides, "normal estimation parameter, repeatable")
       ->type_name("KEY=VALUE")->take_all();
   auto& stream = cli.streamOptions();
+  cli.shardOptions();
   return cli.run(argc, argv, [&] {
     const auto& info = FeatureRegistry::instance().get(feature);
     auto params = resolveParams(info.params, overrides, "feature " + feature);

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   a.add_option("--out", out, "keypoints artifact to write (.h5)")->required();
   auto& overrides = cli.paramOption("--param", "detector parameter, repeatable (see above)");
   auto& stream = cli.streamOptions();
+  cli.shardOptions();
   return cli.run(argc, argv, [&] {
     auto params = resolveParams(DetectorRegistry::instance().get(detector).params, overrides, "detector " + detector);
     cli.report("detector " + detector + " " + params.json().dump());

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <random>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 #include <sys/wait.h>
@@ -125,6 +126,24 @@ std::vector<std::string> stagesPlanned(const std::string& out) {
   static const std::regex re("/bin/([a-z-]+) ");
   for (std::sregex_iterator it(out.begin(), out.end(), re), end; it != end; ++it) stages.push_back((*it)[1]);
   return stages;
+}
+
+std::vector<std::string> treeDifferences(const fs::path& a, const fs::path& b) {
+  auto files = [](const fs::path& root) {
+    std::set<std::string> f;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.is_regular_file() && e.path().filename() != "manifest.path" && e.path().filename() != ".semloc.lock")
+        f.insert(fs::relative(e.path(), root).string());
+    return f;
+  };
+  const auto fa = files(a), fb = files(b);
+  std::vector<std::string> d;
+  for (const auto& f : fa)
+    if (!fb.count(f)) d.push_back("only in " + a.string() + ": " + f);
+    else if (!sameBytes((a / f).string(), (b / f).string())) d.push_back("differs: " + f);
+  for (const auto& f : fb)
+    if (!fa.count(f)) d.push_back("only in " + b.string() + ": " + f);
+  return d;
 }
 
 }  // namespace semloc::test

@@ -46,6 +46,10 @@ std::string xmlProblem(const std::string& s);
 std::string makePipeline(const TempDir& d, const std::string& demo_opts, const std::string& args);
 /// The stage executables a `make -n` printed, in order.
 std::vector<std::string> stagesPlanned(const std::string& make_dry_run_output);
+/// The files of two WORK folders that differ: present in one only, or with
+/// other bytes ("only in a: x", "differs: x"), sorted; empty when the trees
+/// are the same. manifest.path (an absolute path) and the lock are skipped.
+std::vector<std::string> treeDifferences(const fs::path& a, const fs::path& b);
 /// Occurrences of `what` in `s`.
 std::size_t countOf(const std::string& s, const std::string& what);
 

@@ -91,6 +91,30 @@ StreamOptions& StageCli::streamOptions() {
   return stream_;
 }
 
+void StageCli::shardOptions() {
+  auto parser = [](bool shard) {
+    return CLI::Validator(
+        [shard](std::string& v) {
+          try {
+            FrameSelection::parse(v, shard);
+          } catch (const Error& e) {
+            return std::string(e.what());
+          }
+          return std::string();
+        },
+        shard ? "i/n" : "A:B");
+  };
+  auto* frames = app_.add_option_function<std::string>(
+                         "--frames", [this](const std::string& v) { stream_.frames = FrameSelection::parse(v, false); },
+                         "compute only frames [A, B) of the sequence (0-based); merge joins the parts")
+                     ->check(parser(false));
+  app_.add_option_function<std::string>(
+          "--shard", [this](const std::string& v) { stream_.frames = FrameSelection::parse(v, true); },
+          "compute only the i-th (0-based) of n contiguous parts of the sequence; merge joins them")
+      ->check(parser(true))
+      ->excludes(frames);
+}
+
 std::vector<std::string>& StageCli::paramOption(const std::string& flag, const std::string& help) {
   app_.add_option(flag, params_, help)->type_name("KEY=VALUE")->take_all();
   return params_;

@@ -40,7 +40,67 @@ StageTotals complete(Writer& writer, Progress& progress, StageTotals t, std::siz
   return t;
 }
 
+/// Cuts h's frame table to the frames `sel` picks and records them in the
+/// provenance ("shard") unless they are the whole sequence; returns the first
+/// frame's index in the whole sequence and the number of frames picked.
+std::pair<std::size_t, std::size_t> selectFrames(SequenceHeader& h, const FrameSelection& sel, const std::string& file) {
+  const std::size_t n = h.frames.size();
+  auto [b, e] = sel.resolve(n, file);
+  if (b == 0 && e == n) return {0, n};
+  auto cut = [&](auto& v) { v = std::decay_t<decltype(v)>(v.begin() + b, v.begin() + e); };
+  cut(h.frames.id);
+  cut(h.frames.cloud);
+  cut(h.frames.label);
+  h.prov.params["shard"] = {{"begin", b}, {"end", e}, {"of", n}};
+  return {b, e - b};
+}
+
 }  // namespace
+
+FrameSelection FrameSelection::parse(const std::string& text, bool shard) {
+  const char sep = shard ? '/' : ':';
+  const std::string what = shard ? "--shard" : "--frames";
+  const std::string form = shard ? "i/n (0 <= i < n)" : "A:B (0 <= A <= B)";
+  const auto at = text.find(sep);
+  auto number = [&](const std::string& d) -> std::uint64_t {
+    if (d.empty() || d.size() > 18 || d.find_first_not_of("0123456789") != std::string::npos ||
+        (d.size() > 1 && d[0] == '0'))
+      throw Error(what + " '" + text + "': expected " + form + " in plain decimals");
+    return std::stoull(d);
+  };
+  if (at == std::string::npos) throw Error(what + " '" + text + "': expected " + form);
+  FrameSelection s;
+  s.kind = shard ? Kind::Shard : Kind::Range;
+  s.a = number(text.substr(0, at));
+  s.b = number(text.substr(at + 1));
+  if (shard ? (s.b == 0 || s.a >= s.b) : s.a > s.b) throw Error(what + " '" + text + "': expected " + form);
+  return s;
+}
+
+std::pair<std::size_t, std::size_t> FrameSelection::resolve(std::size_t n, const std::string& file) const {
+  switch (kind) {
+    case Kind::All:
+      return {0, n};
+    case Kind::Range:
+      if (b > n)
+        fail(file, "--frames " + str() + " reaches past the sequence's " + std::to_string(n) + " frames");
+      return {a, b};
+    case Kind::Shard: {
+      // [i*n/k, (i+1)*n/k) in exact integer arithmetic (n < 2^32 frames, k < 2^31)
+      const unsigned __int128 N = n;
+      return {static_cast<std::size_t>(N * a / b), static_cast<std::size_t>(N * (a + 1) / b)};
+    }
+  }
+  return {0, n};
+}
+
+std::string FrameSelection::str() const {
+  switch (kind) {
+    case Kind::Range: return std::to_string(a) + ":" + std::to_string(b);
+    case Kind::Shard: return std::to_string(a) + "/" + std::to_string(b);
+    default: return "all";
+  }
+}
 
 FrameCloud loadForFeature(const std::string& path, const Camera& camera, const Feature& f,
                           const std::string& feature) {
@@ -74,8 +134,8 @@ StageTotals detectSequence(const Manifest& m, const std::string& sequence, const
   h.sequence = sequence;
   h.classes = m.classes;
   h.frames = m.frameTable(sequence);
+  const std::size_t n = selectFrames(h, so.frames, m.path).second, w = inFlight(so);
   info.make(params)->prepare();  // lazy static tables (RangeImage) before any parallel region
-  const std::size_t n = h.frames.size(), w = inFlight(so);
   KeypointWriter writer(out, h, detector);
   std::vector<KeypointList> slot(w);
   StageTotals t;
@@ -144,7 +204,8 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
   h.dim = static_cast<std::uint32_t>(dim);
   h.recipe = describeRecipe(h.detector, kr.header().prov.params.value("detector_params", Json::object()), feature,
                             params, normal_params, camera);
-  const std::size_t n = kr.frames(), w = inFlight(so);
+  const auto [first, n] = selectFrames(h, so.frames, keypoints_path);
+  const std::size_t w = inFlight(so);
   DescriptorWriter writer(out, h);
   struct Slot {
     KeypointList k;
@@ -155,7 +216,9 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
   Progress progress(so.progress, n);
   orderedPipeline(
       n, w,
-      [&](std::size_t i, std::size_t s) { kr.frame(i, slot[s].k.xyz, slot[s].k.index, slot[s].k.response); },
+      [&, first = first](std::size_t i, std::size_t s) {
+        kr.frame(first + i, slot[s].k.xyz, slot[s].k.index, slot[s].k.response);
+      },
       [&](std::size_t i, std::size_t s) {
         const KeypointList& k = slot[s].k;
         auto f = info.make(params);
@@ -199,7 +262,7 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
   h.feature = feature;
   h.recipe = describeRecipe("none", Json::object(), feature, params, normal_params, m.camera);
   h.histograms.cols = static_cast<std::size_t>(dim);
-  const std::size_t n = h.frames.size(), w = inFlight(so);
+  const std::size_t n = selectFrames(h, so.frames, m.path).second, w = inFlight(so);
   HistogramWriter writer(out, h);
   std::vector<FeatureOutput> slot(w);
   StageTotals t;

@@ -28,6 +28,10 @@ class StageCli {
   /// Adds --threads, --in-flight N and --quiet for a streaming stage; the
   /// returned options carry the stage name as progress prefix (empty with --quiet).
   StreamOptions& streamOptions();
+  /// Adds --frames A:B and --shard i/n (at most one) to a streaming stage that
+  /// can compute part of a sequence (detect, describe): they set
+  /// streamOptions().frames (FrameSelection).
+  void shardOptions();
   /// Validator for integer options: plain decimals only (CLI11 would read
   /// "050" as octal 40 and "0x10" as 16).
   static const CLI::Validator& decimal();

@@ -7,6 +7,7 @@
 // output does not depend on the thread count or on in_flight.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "semloc/kmeans.hpp"
@@ -17,9 +18,28 @@
 
 namespace semloc {
 
+/// Which frames of a sequence a stage computes: all of them, `--frames A:B`
+/// (0-based, B excluded) or `--shard i/n` (the i-th, 0-based, of n contiguous
+/// pieces of near-equal size: frames [i*N/n, (i+1)*N/n)). An artifact of part
+/// of a sequence holds just those frames and records them in semloc_params as
+/// "shard": {"begin", "end", "of"}; `merge` joins the shards of a sequence, in
+/// order, into the very file (byte for byte) the whole run writes.
+struct FrameSelection {
+  enum class Kind { All, Range, Shard };
+  Kind kind = Kind::All;
+  std::uint64_t a = 0, b = 0;  // Range: [a, b); Shard: i, n
+  /// "A:B" (shard = false) or "i/n" (shard = true); throws Error saying what is wrong.
+  static FrameSelection parse(const std::string& text, bool shard);
+  /// The frames [begin, end) of a sequence of n; throws Error (naming the
+  /// sequence's file) when a range reaches past n.
+  std::pair<std::size_t, std::size_t> resolve(std::size_t n, const std::string& file) const;
+  std::string str() const;  // as given: "all", "A:B", "i/n"
+};
+
 struct StreamOptions {
   std::size_t in_flight = 0;  // frames between reading and writing; 0 = 2 per worker thread
   std::string progress;       // progress line prefix (the stage name); empty = no progress
+  FrameSelection frames;      // detect and describe: the frames to compute (all by default)
 };
 
 /// What a streaming stage did, for its report line.
@@ -69,6 +89,15 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
 StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const std::string& feature,
                            const Params& params, const Params& normal_params, const Provenance& prov,
                            const std::string& out, const StreamOptions& so = {});
+
+/// merge: the shards of one per-frame artifact (keypoints, descriptors, or
+/// global-feature histograms), given in frame order, streamed frame by frame
+/// into `out`. The shards must come from the same stage with the same options
+/// and inputs and tile the sequence [0, N) without gap or overlap; the output
+/// is the artifact the unsharded stage writes, byte for byte (provenance
+/// included: the stage that computed it, its params without "shard").
+StageTotals mergeShards(const std::vector<std::string>& shards, const std::string& out,
+                        const StreamOptions& so = {});
 
 /// cluster: the dictionary of a descriptors artifact. The training sample
 /// (at most o.max_samples descriptors, SelectionSampler) is drawn while the

@@ -1,0 +1,26 @@
+// merge: the frame shards of one artifact (detect or describe run with
+// --frames/--shard), joined in frame order into the artifact the unsharded
+// stage writes, byte for byte.
+#include "semloc/pipeline.hpp"
+#include "semloc/stage.hpp"
+
+int main(int argc, char** argv) {
+  using namespace semloc;
+  StageCli cli("merge",
+               "Join the frame shards of one keypoints, descriptors or (global feature) histograms\n"
+               "artifact, given in frame order, into the file the unsharded stage writes, byte for byte.\n"
+               "The shards must come from one stage run (same options and inputs) and cover the\n"
+               "sequence without gap or overlap.");
+  std::vector<std::string> shards;
+  std::string out;
+  auto& a = cli.app();
+  a.add_option("shards", shards, "shard artifacts, in frame order")->required();
+  a.add_option("--out", out, "artifact to write (.h5)")->required();
+  auto& stream = cli.streamOptions();
+  return cli.run(argc, argv, [&] {
+    auto t = mergeShards(shards, out, stream);
+    cli.report("wrote " + out + ": " + std::to_string(t.frames) + " frames from " + std::to_string(shards.size()) +
+               " shards (" + std::to_string(t.keypoints) + " keypoints, " + std::to_string(t.descriptors) +
+               " descriptors) (" + formatSeconds(t.seconds) + ")");
+  });
+}
