@@ -20,5 +20,7 @@ foreach(src ${SEMLOC_TEST_SOURCES})
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # stages and tools must exist before tests that run them
   add_dependencies(${name} semloc_stages semloc_tools)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800)
+  # a test that cannot run here (GTEST_SKIP, e.g. no SLURM) shows as skipped, not passed
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 1800
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endforeach()
