@@ -68,7 +68,6 @@ $(foreach i,$(shard_ids),$(call sharded_rule_shard,$(1),$(2),$(3),$(4),$(i)))
 endef
 define sharded_rule_shard
 $(call shard_path,$(1),$(5)): $(2) | $(BUILD_STAMP)
-	@mkdir -p $$(@D)
 	$(call STAGE,$(3)) $(4) --shard $(5)/$(SHARDS) --out $$@
 
 endef

@@ -161,10 +161,17 @@ void KeypointReader::frame(std::size_t i, std::vector<float>& xyz, std::vector<s
   xyz.clear();
   index.clear();
   response.clear();
+  frames(i, i + 1, xyz, index, response);
+}
+
+void KeypointReader::frames(std::size_t a, std::size_t b, std::vector<float>& xyz, std::vector<std::int64_t>& index,
+                            std::vector<float>& response) const {
+  if (a > b || b > frames())
+    throw Error(path() + ": frames [" + std::to_string(a) + ", " + std::to_string(b) + ") outside the sequence");
   auto g = r_->root().openGroup("keypoints");
-  g.readRows("xyz", h_.offsets[i], h_.offsets[i + 1], xyz);
-  g.readRows("index", h_.offsets[i], h_.offsets[i + 1], index);
-  g.readRows("response", h_.offsets[i], h_.offsets[i + 1], response);
+  g.readRows("xyz", h_.offsets[a], h_.offsets[b], xyz);
+  g.readRows("index", h_.offsets[a], h_.offsets[b], index);
+  g.readRows("response", h_.offsets[a], h_.offsets[b], response);
 }
 
 /// The CSR offsets of an in-memory artifact, checked before anything is sliced.

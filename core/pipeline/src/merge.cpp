@@ -2,6 +2,7 @@
 // The shards are checked first (one header at a time), then streamed frame by
 // frame through the same writer the unsharded stage uses, so the output is
 // the unsharded artifact byte for byte and memory holds one frame.
+#include <algorithm>
 #include <memory>
 #include <string>
 #include <vector>
@@ -33,6 +34,26 @@ ShardRange shardRange(const SequenceHeader& h, const std::string& path) {
   if (r.begin > r.end || r.end > r.of || r.end - r.begin != n)
     fail(path, "semloc_params 'shard' " + s.dump() + " does not match its " + std::to_string(n) + " frames");
   return r;
+}
+
+/// Reading one frame at a time would decompress a chunk once per frame it
+/// holds (measured: merging 1.1 M keypoints took 2.0 s against detect's 0.6 s
+/// for computing and writing them); shards are read in blocks of frames of at
+/// most this many bytes (at least one frame), then appended frame by frame.
+constexpr std::size_t kBlockBytes = 32u << 20;
+
+/// fn(a, b) for consecutive blocks [a, b) of the frames of CSR `offsets`.
+template <class Fn>
+void forBlocks(const std::vector<std::uint64_t>& offsets, std::size_t row_bytes, Progress& progress, Fn fn) {
+  const std::size_t n = offsets.empty() ? 0 : offsets.size() - 1;
+  const std::uint64_t max_rows = std::max<std::uint64_t>(1, kBlockBytes / std::max<std::size_t>(1, row_bytes));
+  for (std::size_t a = 0; a < n;) {
+    std::size_t b = a + 1;
+    while (b < n && offsets[b + 1] - offsets[a] <= max_rows) ++b;
+    fn(a, b);
+    progress.advance(b - a);
+    a = b;
+  }
 }
 
 Provenance wholeProvenance(Provenance p) {
@@ -99,10 +120,7 @@ StageTotals mergeWith(const std::vector<std::string>& shards, const std::string&
   Progress progress(so.progress, whole.frames.size());
   for (const auto& path : shards) {
     Reader r(path);
-    for (std::size_t f = 0; f < r.header().frames.size(); ++f) {
-      copy(r, f, *writer, t);
-      progress.advance();
-    }
+    copy(r, *writer, t, progress);
   }
   writer->commit();
   t.frames = whole.frames.size();
@@ -134,12 +152,20 @@ StageTotals mergeShards(const std::vector<std::string>& shards, const std::strin
           sameField(w.detector, h.detector, "detector", p, p0);
         },
         +[](const std::string& o, const KeypointSet& h) { return std::make_unique<KeypointWriter>(o, h, h.detector); },
-        [](const KeypointReader& r, std::size_t f, KeypointWriter& w, StageTotals& t) {
-          std::vector<float> xyz, response;
-          std::vector<std::int64_t> index;
-          r.frame(f, xyz, index, response);
-          w.append(xyz, index, response);
-          t.keypoints += index.size();
+        [](const KeypointReader& r, KeypointWriter& w, StageTotals& t, Progress& progress) {
+          const auto& off = r.header().offsets;
+          forBlocks(off, 3 * sizeof(float) + sizeof(std::int64_t) + sizeof(float), progress, [&](std::size_t a, std::size_t b) {
+            std::vector<float> xyz, response;
+            std::vector<std::int64_t> index;
+            r.frames(a, b, xyz, index, response);
+            for (std::size_t f = a; f < b; ++f) {
+              const std::size_t r0 = off[f] - off[a], r1 = off[f + 1] - off[a];
+              w.append(std::vector<float>(xyz.begin() + 3 * r0, xyz.begin() + 3 * r1),
+                       std::vector<std::int64_t>(index.begin() + r0, index.begin() + r1),
+                       std::vector<float>(response.begin() + r0, response.begin() + r1));
+            }
+            t.keypoints += index.size();
+          });
         });
   }
   if (kind == schema::kDescriptors) {
@@ -152,14 +178,23 @@ StageTotals mergeShards(const std::vector<std::string>& shards, const std::strin
           sameField(std::to_string(w.dim), std::to_string(h.dim), "dim", p, p0);
         },
         +[](const std::string& o, const DescriptorHeader& h) { return std::make_unique<DescriptorWriter>(o, h); },
-        [](const DescriptorReader& r, std::size_t f, DescriptorWriter& w, StageTotals& t) {
-          std::vector<float> values;
-          std::vector<std::int64_t> keypoint;
-          r.read(f, f + 1, values, &keypoint);
-          w.append(values, keypoint, r.header().keypoints[f], r.header().dropped[f]);
-          t.keypoints += r.header().keypoints[f];
-          t.descriptors += keypoint.size();
-          t.dropped += r.header().dropped[f];
+        [](const DescriptorReader& r, DescriptorWriter& w, StageTotals& t, Progress& progress) {
+          const auto& h = r.header();
+          const std::size_t dim = h.dim;
+          forBlocks(h.offsets, dim * sizeof(float) + sizeof(std::int64_t), progress, [&](std::size_t a, std::size_t b) {
+            std::vector<float> values;
+            std::vector<std::int64_t> keypoint;
+            r.read(a, b, values, &keypoint);
+            for (std::size_t f = a; f < b; ++f) {
+              const std::size_t r0 = h.offsets[f] - h.offsets[a], r1 = h.offsets[f + 1] - h.offsets[a];
+              w.append(std::vector<float>(values.begin() + dim * r0, values.begin() + dim * r1),
+                       std::vector<std::int64_t>(keypoint.begin() + r0, keypoint.begin() + r1), h.keypoints[f],
+                       h.dropped[f]);
+              t.keypoints += h.keypoints[f];
+              t.dropped += h.dropped[f];
+            }
+            t.descriptors += keypoint.size();
+          });
         });
   }
   if (kind == schema::kHistograms) {
@@ -174,12 +209,18 @@ StageTotals mergeShards(const std::vector<std::string>& shards, const std::strin
           sameField(std::to_string(w.histograms.cols), std::to_string(h.histograms.cols), "dim", p, p0);
         },
         +[](const std::string& o, const HistogramSet& h) { return std::make_unique<HistogramWriter>(o, h); },
-        [](const HistogramReader& r, std::size_t f, HistogramWriter& w, StageTotals& t) {
-          const Matrix row = r.rows(f, f + 1);
-          const std::uint64_t d = r.header().descriptors[f];
-          w.append(row.data.data(), d);
-          t.descriptors += d;
-          t.empty_frames += d == 0;
+        [](const HistogramReader& r, HistogramWriter& w, StageTotals& t, Progress& progress) {
+          const auto& h = r.header();
+          std::vector<std::uint64_t> rows(h.frames.size() + 1);  // one row per frame
+          for (std::size_t f = 0; f < rows.size(); ++f) rows[f] = f;
+          forBlocks(rows, h.histograms.cols * sizeof(float), progress, [&](std::size_t a, std::size_t b) {
+            const Matrix m = r.rows(a, b);
+            for (std::size_t f = a; f < b; ++f) {
+              w.append(m.row(f - a), h.descriptors[f]);
+              t.descriptors += h.descriptors[f];
+              t.empty_frames += h.descriptors[f] == 0;
+            }
+          });
         });
   }
   fail(p0, "is a '" + kind + "' artifact: merge joins shards of keypoints, descriptors or histograms");

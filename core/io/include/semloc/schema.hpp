@@ -222,6 +222,10 @@ class KeypointReader {
   /// keypoints of frame i
   void frame(std::size_t i, std::vector<float>& xyz, std::vector<std::int64_t>& index,
              std::vector<float>& response) const;
+  /// keypoints of frames [a, b), rows offsets[a]..offsets[b] (one read per
+  /// dataset: a chunk is decompressed once, not once per frame it holds)
+  void frames(std::size_t a, std::size_t b, std::vector<float>& xyz, std::vector<std::int64_t>& index,
+              std::vector<float>& response) const;
   const std::string& path() const;
 
  private:
