@@ -42,7 +42,7 @@ STAGE_RUN = $(foreach STAGE_NAME,$(1),$(RUN))
 STAGE = $(call STAGE_RUN,$(1)) $(BIN)/$(1) --threads $(THREADS)
 STAGE_NOTHREADS = $(call STAGE_RUN,$(1)) $(BIN)/$(1)
 
-# ---- frame shards (SHARDS=n): detect and describe of one sequence as n jobs
+# ---- frame shards (SHARDS=n): detect, describe and encode of one sequence as n jobs
 # on contiguous frame ranges (--shard i/n), joined by merge into the file the
 # unsharded stage writes. Shards are kept where they are made
 # (<artifact folder>/shards/) until the merge succeeded, so that a rerun after
@@ -93,8 +93,7 @@ $(call dict_dir,$(1),$(2),$(3))/dictionary.h5: $(call descriptors,$(1),$(2),$(TR
 	$(call STAGE,cluster) --descriptors $$< -k $(3) --seed $(SEED) $(CLUSTER_OPTS) --out $$@
 endef
 define rules_encode # det feat k seq
-$(call histograms,$(1),$(2),$(3),$(4)): $(call descriptors,$(1),$(2),$(4)) $(call dict_dir,$(1),$(2),$(3))/dictionary.h5 | $(BUILD_STAMP)
-	$(call STAGE,encode) --descriptors $$< --dictionary $(call dict_dir,$(1),$(2),$(3))/dictionary.h5 --out $$@
+$(call sharded_rule,$(call histograms,$(1),$(2),$(3),$(4)),$(call descriptors,$(1),$(2),$(4)) $(call dict_dir,$(1),$(2),$(3))/dictionary.h5,encode,--descriptors $(call descriptors,$(1),$(2),$(4)) --dictionary $(call dict_dir,$(1),$(2),$(3))/dictionary.h5)
 endef
 
 # ---- train, classify, score

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
   a.add_option("--dictionary", dictionary, "dictionary artifact from cluster")->required();
   a.add_option("--out", out, "histograms artifact to write (.h5)")->required();
   auto& stream = cli.streamOptions();
+  cli.shardOptions();
   return cli.run(argc, argv, [&] {
     auto dict = readDictionary(dictionary);
     Provenance prov{"encode", Json::object()};  // K is the histograms' dim attribute, from the dictionary

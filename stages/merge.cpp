@@ -1,5 +1,5 @@
-// merge: the frame shards of one artifact (detect or describe run with
-// --frames/--shard), joined in frame order into the artifact the unsharded
+// merge: the frame shards of one artifact (detect, describe or encode run
+// with --frames/--shard), joined in frame order into the artifact the unsharded
 // stage writes, byte for byte.
 #include "semloc/pipeline.hpp"
 #include "semloc/stage.hpp"
@@ -7,8 +7,8 @@
 int main(int argc, char** argv) {
   using namespace semloc;
   StageCli cli("merge",
-               "Join the frame shards of one keypoints, descriptors or (global feature) histograms\n"
-               "artifact, given in frame order, into the file the unsharded stage writes, byte for byte.\n"
+               "Join the frame shards of one keypoints, descriptors or histograms artifact\n"
+               "(given in frame order) into the file the unsharded stage writes, byte for byte.\n"
                "The shards must come from one stage run (same options and inputs) and cover the\n"
                "sequence without gap or overlap.");
   std::vector<std::string> shards;

@@ -61,6 +61,7 @@ struct Chain {
     return {
         {"detect", bin("detect") + " --quiet --manifest " + manifest + " --sequence train --detector us --out " + out_dir + "/kp.h5"},
         {"describe", bin("describe") + " --quiet --manifest " + manifest + " --keypoints " + kp + " --feature fpfh --out " + out_dir + "/d.h5"},
+        {"merge", bin("merge") + " --quiet --out " + out_dir + "/m.h5 " + desc},
         {"cluster", bin("cluster") + " --quiet --descriptors " + desc + " -k 8 --out " + out_dir + "/dict.h5"},
         {"encode", bin("encode") + " --quiet --descriptors " + desc + " --dictionary " + dict + " --out " + out_dir + "/h.h5"},
         {"train", bin("train") + " --histograms " + hist + " --classifier svm --out " + out_dir + "/model.h5"},
@@ -260,6 +261,7 @@ std::vector<Consumer> consumers(const Chain& c) {
   return {
       {c.kp, bin("describe") + " --quiet --manifest " + c.manifest + " --keypoints @IN@ --feature fpfh --out @OUT@"},
       {c.desc, bin("encode") + " --quiet --descriptors @IN@ --dictionary " + c.dict + " --out @OUT@"},
+      {c.desc, bin("merge") + " --quiet --out @OUT@ @IN@"},
       {c.dict, bin("encode") + " --quiet --descriptors " + c.desc + " --dictionary @IN@ --out @OUT@"},
       {c.hist, bin("train") + " --histograms @IN@ --classifier knn --out @OUT@"},
       {c.model, bin("classify") + " --quiet --model @IN@ --histograms " + c.hist_test + " --out @OUT@"},

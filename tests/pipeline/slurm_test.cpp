@@ -2,7 +2,8 @@
 // cluster (munge, MariaDB, slurmdbd, slurmctld, slurmd) in a temporary
 // folder; the demo run with SHARDS=4 -j4 RUN='$(SRUN)' writes every artifact
 // byte for byte as a plain local run does, and sacct saw one COMPLETED job per
-// stage command Make ran. Skipped, saying why, where SLURM is not installed
+// stage command Make ran (34: detect, describe and encode in 4 shards and a
+// merge per sequence, then cluster, train, classify and score). Skipped, saying why, where SLURM is not installed
 // (tools/install-deps --with-slurm) or the test is not root.
 #include <gtest/gtest.h>
 
@@ -53,9 +54,9 @@ TEST(Slurm, ShardedDemoThroughSrunEqualsALocalRunByteForByte) {
   ASSERT_EQ(b.exit_code, 0) << b.output;
   const auto jobs = linesStartingWith(b.output, "srun --job-name=semloc-");
   std::cout << "make SHARDS=4 -j4 RUN='$(SRUN)': " << jobs.size() << " srun jobs in " << seconds << " s\n";
-  // detect and describe: 4 shards and a merge per sequence; then cluster,
-  // encode x2, train, classify, score
-  EXPECT_EQ(jobs.size(), 2u * (4 + 1) * 2 + 1 + 2 + 1 + 1 + 1) << b.output;
+  // detect, describe and encode: 4 shards and a merge per sequence; then
+  // cluster, train, classify, score
+  EXPECT_EQ(jobs.size(), 3u * (4 + 1) * 2 + 1 + 1 + 1 + 1) << b.output;
 
   const auto diff = treeDifferences(local / "work", cluster / "work");
   std::string listed;
@@ -83,5 +84,6 @@ TEST(Slurm, ShardedDemoThroughSrunEqualsALocalRunByteForByte) {
   EXPECT_EQ(acct.exit_code, 0) << acct.output;
   EXPECT_EQ(completed, jobs.size()) << acct.output;
   EXPECT_EQ(countOf(acct.output, "|semloc-detect|COMPLETED|0:0|"), 8u) << acct.output;
-  EXPECT_EQ(countOf(acct.output, "|semloc-merge|COMPLETED|0:0|"), 4u) << acct.output;
+  EXPECT_EQ(countOf(acct.output, "|semloc-merge|COMPLETED|0:0|"), 6u) << acct.output;
+  EXPECT_EQ(countOf(acct.output, "|semloc-encode|COMPLETED|0:0|"), 8u) << acct.output;
 }

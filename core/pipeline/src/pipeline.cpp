@@ -372,7 +372,8 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
   h.codebook = dict.codebook();
   h.recipe = dict.recipe;
   h.histograms.cols = dict.k;
-  const std::size_t n = d.frames.size(), w = inFlight(so);
+  const auto [first, n] = selectFrames(h, so.frames, descriptors_path);
+  const std::size_t w = inFlight(so);
   HistogramWriter writer(out, h);
   struct Slot {
     std::vector<float> x, row;
@@ -381,7 +382,7 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
   StageTotals t;
   Progress progress(so.progress, n);
   orderedPipeline(
-      n, w, [&](std::size_t i, std::size_t s) { r.read(i, i + 1, slot[s].x); },
+      n, w, [&, first = first](std::size_t i, std::size_t s) { r.read(first + i, first + i + 1, slot[s].x); },
       [&](std::size_t, std::size_t s) { slot[s].row = encodeFrame(slot[s].x.data(), slot[s].x.size() / d.dim, dict); },
       [&](std::size_t, std::size_t s) {
         const std::uint64_t rows = slot[s].x.size() / d.dim;

@@ -1,5 +1,5 @@
 // core/pipeline: frame shards. FrameSelection's parsing and partition, and
-// merge: detect and describe (local and global) on shards of real Kinect
+// merge: detect, describe (local and global) and encode on shards of real Kinect
 // frames, merged, give the whole run's artifacts byte for byte; shards that
 // do not tile the sequence, or come from different runs, are refused naming
 // the file, and nothing is written.
@@ -118,6 +118,22 @@ TEST(Merge, ShardsOfRealFramesMergeIntoTheWholeRunByteForByte) {
     EXPECT_GT(td.descriptors, 100u);
     EXPECT_TRUE(semloc::test::sameBytes(d / "k.h5", d / ("km" + std::to_string(s) + ".h5"))) << "keypoints, split " << s;
     EXPECT_TRUE(semloc::test::sameBytes(d / "d.h5", d / ("dm" + std::to_string(s) + ".h5"))) << "descriptors, split " << s;
+  }
+  // encode: shards of the histograms merge into the whole run's too
+  {
+    KMeansOptions ko;
+    ko.k = 8;
+    ko.seed = 3;
+    const Dictionary dict = buildDictionary(d / "d.h5", ko, Provenance{"cluster", {}});
+    Provenance pe{"encode", Json::object()};
+    encodeHistograms(d / "d.h5", dict, pe, d / "h.h5");
+    std::vector<std::string> hs;
+    for (std::uint64_t i = 0; i < 2; ++i) {
+      hs.push_back(d / ("h" + std::to_string(i) + ".h5"));
+      encodeHistograms(d / "d.h5", dict, pe, hs.back(), with(shard(i, 2)));
+    }
+    mergeShards(hs, d / "hm.h5");
+    EXPECT_TRUE(semloc::test::sameBytes(d / "h.h5", d / "hm.h5")) << "bow histograms";
   }
   // a whole file is a shard of one
   mergeShards({d / "d.h5"}, d / "d1.h5");

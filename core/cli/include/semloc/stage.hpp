@@ -29,7 +29,7 @@ class StageCli {
   /// returned options carry the stage name as progress prefix (empty with --quiet).
   StreamOptions& streamOptions();
   /// Adds --frames A:B and --shard i/n (at most one) to a streaming stage that
-  /// can compute part of a sequence (detect, describe): they set
+  /// can compute part of a sequence (detect, describe, encode): they set
   /// streamOptions().frames (FrameSelection).
   void shardOptions();
   /// Validator for integer options: plain decimals only (CLI11 would read

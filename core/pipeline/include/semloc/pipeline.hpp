@@ -39,7 +39,7 @@ struct FrameSelection {
 struct StreamOptions {
   std::size_t in_flight = 0;  // frames between reading and writing; 0 = 2 per worker thread
   std::string progress;       // progress line prefix (the stage name); empty = no progress
-  FrameSelection frames;      // detect and describe: the frames to compute (all by default)
+  FrameSelection frames;      // detect, describe, encode: the frames to compute (all by default)
 };
 
 /// What a streaming stage did, for its report line.
@@ -90,8 +90,8 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
                            const Params& params, const Params& normal_params, const Provenance& prov,
                            const std::string& out, const StreamOptions& so = {});
 
-/// merge: the shards of one per-frame artifact (keypoints, descriptors, or
-/// global-feature histograms), given in frame order, streamed frame by frame
+/// merge: the shards of one per-frame artifact (keypoints, descriptors or
+/// histograms), given in frame order, streamed frame by frame
 /// into `out`. The shards must come from the same stage with the same options
 /// and inputs and tile the sequence [0, N) without gap or overlap; the output
 /// is the artifact the unsharded stage writes, byte for byte (provenance
