@@ -41,7 +41,7 @@
 ##                     RUN='srun -p long --mem=$(MEM_$(STAGE_NAME))'; STAGE_NAME is the stage
 ##   SRUN = srun --job-name=semloc-<stage> --cpus-per-task=$(THREADS) --mem=$(MEM_<stage>) $(SRUN_OPTS)
 ##                     (needs THREADS=n: the cores of one job; CPUS_<stage> instead where set:
-##                     CPUS_merge, CPUS_smooth, CPUS_score = 1, these stages are serial)
+##                     CPUS_smooth, CPUS_score = 1, these stages are serial)
 ##   SRUN_OPTS         further srun options, e.g. "--partition=cpu --time=4:00:00"
 ##   MEM_<stage>       memory per job: detect 1G, describe 2G, merge 512M, cluster 2G, encode 1G,
 ##                     train 4G, classify 1G, smooth 512M, score 512M
@@ -95,9 +95,8 @@ MEM_train ?= 4G
 MEM_classify ?= 1G
 MEM_smooth ?= 512M
 MEM_score ?= 512M
-# merge, smooth and score are serial: one core each (CPUS_<stage> overrides
-# THREADS for a stage's jobs)
-CPUS_merge ?= 1
+# smooth and score are serial: one core each (CPUS_<stage> overrides THREADS
+# for a stage's jobs; merge is not serial: it compresses chunks on THREADS)
 CPUS_smooth ?= 1
 CPUS_score ?= 1
 SRUN_OPTS ?=
