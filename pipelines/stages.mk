@@ -29,7 +29,7 @@ run_info = '{"detector":"$(if $(call is_global,$(2)),none,$(1))"$(comma)"feature
 semloc-stale-stamp: ;
 define write_stamp
 $(if $(SEMLOC_DRY),\
-  $(if $(shell printf '%s\n' $(call semloc_q,$(2)) | cmp -s - $(call semloc_q,$(1)) 2>/dev/null || echo stale),$(eval $(1): semloc-stale-stamp ; @:)),\
+  $(if $(SEMLOC_STALE_$(1)),,$(if $(shell printf '%s\n' $(call semloc_q,$(2)) | cmp -s - $(call semloc_q,$(1)) 2>/dev/null || echo stale),$(eval SEMLOC_STALE_$(1) := 1)$(eval $(1): semloc-stale-stamp ; @:))),\
   $(shell mkdir -p $(call semloc_q,$(dir $(1))) && printf '%s\n' $(call semloc_q,$(2)) > $(call semloc_q,$(1).new) && \
     { cmp -s $(call semloc_q,$(1).new) $(call semloc_q,$(1)) || mv -f $(call semloc_q,$(1).new) $(call semloc_q,$(1)); }; rm -f $(call semloc_q,$(1).new)))
 endef
