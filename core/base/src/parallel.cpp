@@ -45,7 +45,7 @@ void orderedPipeline(std::size_t n, std::size_t in_flight, const StepFn& load, c
                                           }) &
           tbb::make_filter<std::size_t, std::size_t>(tbb::filter_mode::parallel,
                                                      [&](std::size_t i) {
-                                                                                        if (work) work(i, i % in_flight);
+                                                       if (work) work(i, i % in_flight);
                                                        return i;
                                                      }) &
           tbb::make_filter<std::size_t, void>(tbb::filter_mode::serial_in_order, [&](std::size_t i) {

@@ -1,7 +1,8 @@
 // merge: the frame shards of one per-frame artifact, joined in frame order.
-// The shards are checked first (one header at a time), then streamed frame by
-// frame through the same writer the unsharded stage uses, so the output is
-// the unsharded artifact byte for byte and memory holds one frame.
+// The shards are checked first (one header at a time), then streamed, in
+// blocks of frames of at most kBlockBytes, through the same writer the
+// unsharded stage uses, so the output is the unsharded artifact byte for byte
+// and memory holds one block.
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -71,7 +72,6 @@ void checkShard(const Header& first, const std::string& first_path, const Header
                    "): shards of one artifact come from one stage run with the same options and inputs");
   };
   if (h.prov.stage != first.prov.stage) differs("semloc_stage '" + h.prov.stage + "'");
-  if (h.prov.version != first.prov.version) differs("semloc_version '" + h.prov.version + "'");
   if (wholeProvenance(h.prov).params != wholeProvenance(first.prov).params) differs("semloc_params");
   if (h.prov.inputs != first.prov.inputs) differs("semloc_inputs (the files the stage read, with their digests)");
   if (h.sequence != first.sequence) differs("sequence '" + h.sequence + "'");
@@ -98,8 +98,10 @@ StageTotals mergeWith(const std::vector<std::string>& shards, const std::string&
       r0 = range;
       whole.frames = {};
     }
-    checkShard(i == 0 ? h : whole, shards[0], h, shards[i], next, r0, range);
-    if (i > 0) same(whole, h, shards[i]);
+    checkShard(whole, shards[0], h, shards[i], next, r0, range);
+    same(whole, h, shards[i]);
+    // every shard from this semloc version, so that the merged file is what
+    // this version's unsharded stage writes (and the shards agree on it)
     if (h.prov.version != SEMLOC_VERSION)
       fail(shards[i], "written by semloc " + h.prov.version + ", this merge is semloc " + SEMLOC_VERSION +
                           ": rerun the shards with this version");

@@ -91,8 +91,8 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
                            const std::string& out, const StreamOptions& so = {});
 
 /// merge: the shards of one per-frame artifact (keypoints, descriptors or
-/// histograms), given in frame order, streamed frame by frame
-/// into `out`. The shards must come from the same stage with the same options
+/// histograms), given in frame order, streamed in blocks of frames into
+/// `out`. The shards must come from the same stage with the same options
 /// and inputs and tile the sequence [0, N) without gap or overlap; the output
 /// is the artifact the unsharded stage writes, byte for byte (provenance
 /// included: the stage that computed it, its params without "shard").
