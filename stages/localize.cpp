@@ -20,7 +20,6 @@ int main(int argc, char** argv) {
                "is then 1. Everything stays loaded between frames; each frame uses every core (--threads).");
   std::string model, dictionary, smooth = "none";
   std::vector<std::string> frames;
-  SmoothOptions so;
   auto& a = cli.app();
   a.add_option("--model", model, "model artifact (.h5) from train")->required();
   a.add_option("--dictionary", dictionary,
@@ -28,24 +27,16 @@ int main(int argc, char** argv) {
   a.add_option("--smooth", smooth, "temporal smoothing over the frames in their order: none | hmm | window")
       ->check(CLI::IsMember({"none", "hmm", "window"}))
       ->capture_default_str();
-  a.add_option("--prior", so.prior, "smoothing: prior count per transition-matrix cell")
-      ->check(StageCli::finiteNonNegative())
-      ->capture_default_str();
-  a.add_option("--floor", so.floor, "smoothing: smallest emission probability of a class")
-      ->check(StageCli::smoothingFloor())
-      ->capture_default_str();
-  a.add_option("--window", so.window, "smoothing: frames of the window vote")
-      ->check(StageCli::positive())
-      ->capture_default_str();
+  const SmoothGrid& grid = cli.smoothGridOptions();
   a.add_option("frames", frames, "PCD files, in time order (none: read paths from stdin, one per line)");
   cli.threadsOption();
   return cli.run(argc, argv, [&] {
-    Localizer loc(loadTrainedRun(model, dictionary), smooth, so);
+    Localizer loc(loadTrainedRun(model, dictionary), smooth, grid);
     const TrainedRun& r = loc.run();
     std::cerr << "localize: model " << model << " (" << r.model.info.classifier << ", "
               << (r.global ? r.feature : r.detector + " + " + r.feature + ", K = " + std::to_string(r.dictionary->k) +
                                              ", dictionary " + r.dictionary_path)
-              << "), smoothing " << smooth << "\n";
+              << "), smoothing " << smooth << smoothingChosen(loc.smoothing()) << "\n";
     std::size_t done = 0, failed = 0;
     double total_ms = 0;
     auto one = [&](const std::string& path) {

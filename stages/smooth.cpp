@@ -21,6 +21,12 @@ std::string classCodes(const semloc::ClassList& c) {
   return "(" + s + ")";
 }
 
+std::string fmt(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+
 std::string fraction(std::size_t num, std::size_t den) {
   char b[32];
   std::snprintf(b, sizeof b, "%.4f", den ? static_cast<double>(num) / static_cast<double>(den) : 0.0);
@@ -34,30 +40,19 @@ int main(int argc, char** argv) {
                        "Temporal smoothing of a predictions artifact with the room changes of the model's training "
                        "sequence (causal: frame t uses frames <= t); writes a predictions artifact for score");
   std::string predictions, model_path, method, manifest_path, out;
-  semloc::SmoothOptions o;
   double reset_gap = 0.0;
   cli.app().add_option("--predictions", predictions, "predictions artifact (.h5) from classify")->required();
   cli.app()
-      .add_option("--model", model_path, "model artifact (.h5) the predictions were made with (its training labels)")
+      .add_option("--model", model_path,
+                  "model artifact (.h5) the predictions were made with (its training labels and out-of-fold scores)")
       ->required();
   cli.app()
       .add_option("--method", method,
-                  "hmm: causal forward filter of the training sequence's Markov chain; window: majority of the "
-                  "last --window raw labels; none: copy")
+                  "hmm: causal forward filter of a Markov chain of rooms over the calibrated scores; window: "
+                  "majority of the last --window raw labels; none: copy")
       ->required()
       ->check(CLI::IsMember({"hmm", "window", "none"}));
-  cli.app()
-      .add_option("--prior", o.prior, "pseudo-count added to every transition and initial count")
-      ->check(semloc::StageCli::finiteNonNegative())
-      ->capture_default_str();
-  cli.app()
-      .add_option("--floor", o.floor, "hmm: smallest emission probability of a class, in [0, 1/classes)")
-      ->check(semloc::StageCli::smoothingFloor())
-      ->capture_default_str();
-  cli.app()
-      .add_option("--window", o.window, "window: frames in the majority vote, this one included")
-      ->check(semloc::StageCli::positive())
-      ->capture_default_str();
+  const semloc::SmoothGrid& grid = cli.smoothGridOptions();
   cli.app().add_option("--manifest", manifest_path,
                        "manifest: order the frames by their \"timestamp\" (none: manifest order)");
   cli.app()
@@ -82,9 +77,6 @@ int main(int argc, char** argv) {
       semloc::fail(model_path, "the model has " + std::to_string(info.train_labels.size()) +
                                    " training frame(s); smoothing needs at least 2 to learn transitions");
     const int C = static_cast<int>(info.classes.size());
-    if (!(o.floor < 1.0 / C))
-      throw semloc::Error("--floor " + std::to_string(o.floor) + " must be below 1/" + std::to_string(C) +
-                          " for the " + std::to_string(C) + " classes of " + predictions);
     if (reset_gap > 0 && manifest_path.empty())
       throw semloc::Error("--reset-gap needs --manifest (the frames' timestamps)");
 
@@ -121,25 +113,43 @@ int main(int argc, char** argv) {
       }
     }
 
-    const auto transition = semloc::transitionMatrix(info.train_labels, C, o.prior);
-    const auto initial = semloc::initialDistribution(info.train_labels, C, o.prior);
+    if (method == "hmm" && info.calibration && p.predictions.score_kind != semloc::kCalibratedKind)
+      semloc::fail(predictions, "scores are '" + p.predictions.score_kind + "', but the model " + model_path +
+                                    " calibrates its scores: were these predictions made with another model?");
+    semloc::SmoothChoice choice;
+    try {
+      choice = semloc::chooseSmoothing(method, info, grid);
+    } catch (const semloc::Error& e) {
+      semloc::fail(model_path, e.what());
+    }
+    const auto& o = choice.options;
     semloc::PredictionArtifact s;
     static_cast<semloc::SequenceHeader&>(s) = static_cast<const semloc::SequenceHeader&>(p);
     s.classifier = p.classifier;
     try {
-      s.predictions = semloc::smoothSequence(p.predictions, order, method, transition, initial, o, resets);
+      s.predictions = semloc::smoothSequence(p.predictions, order, method, choice.transition, choice.initial, o, resets);
     } catch (const semloc::Error& e) {
       semloc::fail(predictions, e.what());
     }
 
     semloc::Json rows = semloc::Json::array();
     for (int i = 0; i < C; ++i)
-      rows.push_back(std::vector<double>(transition.begin() + i * C, transition.begin() + (i + 1) * C));
+      rows.push_back(std::vector<double>(choice.transition.begin() + i * C, choice.transition.begin() + (i + 1) * C));
     s.prov = semloc::Provenance{};
     s.prov.stage = "smooth";
-    s.prov.params = {{"method", method},       {"prior", o.prior},         {"floor", o.floor},
-                     {"window", o.window},     {"reset_gap", reset_gap},   {"transition", rows},
-                     {"initial", initial}};
+    s.prov.params = {{"method", method},
+                     {"emission", o.emission},
+                     {"transition_model", o.transition},
+                     {"prior", o.prior},
+                     {"floor", o.floor},
+                     {"window", o.window},
+                     {"temperature", info.calibration ? semloc::Json(info.calibration->temperature) : semloc::Json()},
+                     {"score_kind", p.predictions.score_kind},
+                     {"tuned", choice.tuned},
+                     {"cv", choice.cv},
+                     {"reset_gap", reset_gap},
+                     {"transition", rows},
+                     {"initial", choice.initial}};
     s.prov.inputs = semloc::Json::array({semloc::inputRecord(predictions), semloc::inputRecord(model_path)});
     if (!manifest_path.empty()) s.prov.inputs.push_back(semloc::inputRecord(manifest_path));
 
@@ -155,9 +165,18 @@ int main(int argc, char** argv) {
     std::size_t restarts = 0;
     for (bool r : resets) restarts += r;
     semloc::writePredictions(out, s);
-    cli.report("method " + method + (method == "window" ? " (window " + std::to_string(o.window) + ")" : "") +
-               " over " + std::to_string(n) + " frames" +
+    std::string chosen = method == "window" ? " (window " + std::to_string(o.window) + ")"
+                         : method == "hmm"  ? " (emission " + o.emission + ", transition " + o.transition + ", prior " + fmt(o.prior) + ", floor " +
+                                                 fmt(o.floor) + ")"
+                                            : "";
+    cli.report("method " + method + chosen + " over " + std::to_string(n) + " frames" +
                (resets.empty() ? "" : ", " + std::to_string(restarts) + " restart(s) at time gaps"));
+    if (!choice.cv.is_null())
+      cli.report(std::string(choice.tuned ? "chosen" : "evaluated") + " by " + choice.cv["folds"].dump() +
+                 "-block cross-validation on the " + choice.cv["frames"].dump() +
+                 " training frames: balanced accuracy " + fmt(choice.cv["raw"]["balanced_accuracy"].get<double>()) +
+                 " out of fold -> " + fmt(choice.cv["chosen"]["balanced_accuracy"].get<double>()) + " smoothed (" +
+                 std::to_string(choice.cv["grid"].size()) + " candidates)");
     cli.report("changed the label of " + std::to_string(changed) + " of " + std::to_string(n) + " frames");
     if (labelled)
       cli.report("accuracy " + fraction(before, labelled) + " -> " + fraction(after, labelled) + " on " +

@@ -20,6 +20,13 @@ int main(int argc, char** argv) {
   auto& params = cli.paramOption("--param", "classifier parameter KEY=VALUE (repeatable; see below)");
   cli.app().add_option("--out", out, "model artifact (.h5) to write")->required();
   auto* seed_opt = cli.app().add_option("--seed", seed, "sets the classifier's seed parameter (svm: CV folds)");
+  int calibration_folds = 5;
+  cli.app()
+      .add_option("--calibration-folds", calibration_folds,
+                  "contiguous blocks of the training walk whose out-of-fold predictions calibrate the scores "
+                  "(temperature) and tune smoothing; 0 = none (the classifier's own scores)")
+      ->check(semloc::StageCli::nonNegative())
+      ->capture_default_str();
   cli.threadsOption();
   cli.app().footer("Classifiers and their --param KEY=VALUE (default):\n" +
                    semloc::ClassifierRegistry::instance().describe());
@@ -30,12 +37,18 @@ int main(int argc, char** argv) {
     const semloc::HistogramSet h = semloc::readHistograms(histograms);
     semloc::Provenance prov;
     prov.stage = "train";
-    prov.params = {{"classifier", classifier}, {"classifier_params", p.json()}};
+    if (calibration_folds == 1) throw semloc::Error("--calibration-folds must be 0 (none) or at least 2, got 1");
+    prov.params = {{"classifier", classifier}, {"classifier_params", p.json()}, {"calibration_folds", calibration_folds}};
     prov.inputs = semloc::Json::array({semloc::inputRecord(histograms)});
-    auto model = semloc::trainModel(h, histograms, classifier, p, prov);
+    auto model = semloc::trainModel(h, histograms, classifier, p, prov, calibration_folds);
     semloc::writeModel(out, model.info, *model.classifier);
     cli.report("fit " + classifier + " on " + std::to_string(h.frames.size()) + " frames of dimension " +
                std::to_string(h.histograms.cols) + ": " + model.info.fit_info.dump());
+    if (const auto& cal = model.info.calibration; cal && cal->folds > 0)
+      cli.report("calibration: " + std::to_string(cal->folds) + " contiguous blocks, temperature " +
+                 std::to_string(cal->temperature) + " on " + cal->raw_kind + " scores (" +
+                 std::to_string(cal->fit.rows) + " out-of-fold frames of classes their fold had seen; mean NLL " +
+                 std::to_string(cal->fit.nll_at_1) + " at T = 1 -> " + std::to_string(cal->fit.nll) + ")");
     cli.report("wrote " + out);
   });
 }

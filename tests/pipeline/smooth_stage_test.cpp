@@ -57,7 +57,7 @@ semloc::HistogramSet trainingHistograms() {
 
 /// Test-sequence predictions: truth in runs, noisy scores of `kind` biased
 /// towards the truth (so some raw labels are wrong), raw label = argmax.
-semloc::PredictionArtifact testPredictions(std::size_t n, std::uint32_t seed, const std::string& kind = "neighbour_fraction") {
+semloc::PredictionArtifact testPredictions(std::size_t n, std::uint32_t seed, const std::string& kind = "calibrated") {
   semloc::PredictionArtifact p;
   p.prov.stage = "classify";
   p.sequence = "test";
@@ -129,20 +129,26 @@ class SmoothStage : public ::testing::Test {
     model_ = semloc::trainModel(h, d / "train.h5", "knn", semloc::resolveClassifierParams("knn", {"k=3"}, std::nullopt),
                                 prov);
     semloc::writeModel(d / "model.h5", model_.info, *model_.classifier);
+    ASSERT_TRUE(model_.info.calibration && model_.info.calibration->folds == 5) << "trainModel calibrates";
+    // as a model of an older semloc, or trained with --calibration-folds 0: no out-of-fold scores
+    auto plain = semloc::trainModel(h, d / "train.h5", "knn",
+                                    semloc::resolveClassifierParams("knn", {"k=3"}, std::nullopt), prov, 0);
+    ASSERT_FALSE(plain.info.calibration);
+    semloc::writeModel(d / "plain-model.h5", plain.info, *plain.classifier);
     pred_ = testPredictions(40, 3);
     semloc::writePredictions(d / "pred.h5", pred_);
   }
   std::string smooth(const std::string& pred, const std::string& args, const std::string& out) const {
     return bin("smooth") + " --predictions " + pred + " --model " + (d / "model.h5") + " " + args + " --out " + out;
   }
-  /// The library on the same input (the model as read back).
+  /// The library on the same input (the model as read back): the same
+  /// choice among the same grid, then the same filter.
   semloc::PredictionSet library(const semloc::PredictionSet& p, const std::string& method,
-                                const semloc::SmoothOptions& o, const std::vector<std::size_t>& order,
-                                const std::vector<bool>& resets = {}) const {
-    const auto info = semloc::readModel(d / "model.h5").info;
-    const auto a = semloc::transitionMatrix(info.train_labels, 3, o.prior);
-    const auto pi = semloc::initialDistribution(info.train_labels, 3, o.prior);
-    return semloc::smoothSequence(p, order, method, a, pi, o, resets);
+                                const semloc::SmoothGrid& grid, const std::vector<std::size_t>& order,
+                                const std::vector<bool>& resets = {}, const std::string& model = "model.h5") const {
+    const auto info = semloc::readModel(d / model).info;
+    const auto c = semloc::chooseSmoothing(method, info, grid);
+    return semloc::smoothSequence(p, order, method, c.transition, c.initial, c.options, resets);
   }
   TempDir d{"smooth"};
   semloc::Model model_;
@@ -162,7 +168,10 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.classes.code, pred_.classes.code);
   EXPECT_EQ(s.sequence, "test");
   EXPECT_EQ(s.classifier, "knn");
-  const auto lib = library(pred_.predictions, "hmm", semloc::SmoothOptions{0.5, 0.02, 5}, identity(40));
+  semloc::SmoothGrid grid;
+  grid.prior = {0.5};
+  grid.floor = {0.02};
+  const auto lib = library(pred_.predictions, "hmm", grid, identity(40));
   EXPECT_EQ(s.predictions.label, lib.label);
   EXPECT_EQ(s.predictions.scores.data, lib.scores.data);
   EXPECT_NE(s.predictions.label, pred_.predictions.label) << "the test data must give the filter something to do";
@@ -172,7 +181,14 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.prov.params.at("prior"), 0.5);
   EXPECT_EQ(s.prov.params.at("floor"), 0.02);
   const auto info = semloc::readModel(d / "model.h5").info;
-  const auto a = semloc::transitionMatrix(info.train_labels, 3, 0.5);
+  const auto chosen = semloc::chooseSmoothing("hmm", info, grid);
+  EXPECT_TRUE(chosen.tuned) << "2 emissions x 2 transition models to choose from";
+  EXPECT_EQ(s.prov.params.at("transition_model"), chosen.options.transition);
+  EXPECT_EQ(s.prov.params.at("emission"), chosen.options.emission);
+  EXPECT_EQ(s.prov.params.at("temperature"), info.calibration->temperature);
+  EXPECT_EQ(s.prov.params.at("cv"), chosen.cv);
+  EXPECT_EQ(s.prov.params.at("cv").at("grid").size(), 4u);
+  const auto a = semloc::transitionMatrix(info.train_labels, 3, 0.5, chosen.options.transition);
   ASSERT_EQ(s.prov.params.at("transition").size(), 3u);
   for (std::size_t i = 0; i < 3; ++i)
     for (std::size_t j = 0; j < 3; ++j) EXPECT_EQ(s.prov.params.at("transition")[i][j].get<double>(), a[i * 3 + j]);
@@ -182,6 +198,8 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.prov.inputs.at(1).at("path"), d / "model.h5");
   // report lines
   EXPECT_NE(r.output.find("smooth: method hmm"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("chosen by 5-block cross-validation on the 30 training frames"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("changed the label of "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(" -> "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("smooth: wrote " + out), std::string::npos) << r.output;
@@ -194,16 +212,34 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
 TEST_F(SmoothStage, VotesWindowAndNone) {
   const auto votes = testPredictions(30, 11, "votes");
   semloc::writePredictions(d / "votes.h5", votes);
-  auto r = run(smooth(d / "votes.h5", "--method hmm", d / "vh.h5"));
+  // votes of a model without out-of-fold scores: one candidate of every entry, nothing to choose
+  auto plain = [&](const std::string& args) {
+    return bin("smooth") + " --predictions " + (d / "votes.h5") + " --model " + (d / "plain-model.h5") + " " + args +
+           " --out " + (d / "vh.h5");
+  };
+  auto r = run(plain("--method hmm"));
+  EXPECT_NE(r.exit_code, 0) << "several candidates and no out-of-fold scores to choose by";
+  EXPECT_NE(r.output.find("no out-of-fold predictions"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "vh.h5"));
+  r = run(plain("--method hmm --emission posterior --transition directed --prior 1 --floor 0.01"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_EQ(semloc::readPredictions(d / "vh.h5").predictions.label,
-            library(votes.predictions, "hmm", {}, identity(30)).label);
+  semloc::SmoothGrid fixed;
+  fixed.emission = {"posterior"};
+  fixed.transition = {"directed"};
+  fixed.prior = {1};
+  fixed.floor = {0.01};
+  const auto vh = semloc::readPredictions(d / "vh.h5");
+  EXPECT_EQ(vh.predictions.label, library(votes.predictions, "hmm", fixed, identity(30), {}, "plain-model.h5").label);
+  EXPECT_TRUE(vh.prov.params.at("cv").is_null()) << "nothing evaluated without out-of-fold scores";
+  EXPECT_EQ(vh.prov.params.at("tuned"), false);
 
   r = run(smooth(d / "pred.h5", "--method window --window 3", d / "w.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto w = semloc::readPredictions(d / "w.h5");
   EXPECT_EQ(w.predictions.score_kind, "window_votes");
-  const auto lib = library(pred_.predictions, "window", semloc::SmoothOptions{1.0, 0.01, 3}, identity(40));
+  semloc::SmoothGrid three;
+  three.window = {3};
+  const auto lib = library(pred_.predictions, "window", three, identity(40));
   EXPECT_EQ(w.predictions.label, lib.label);
   EXPECT_EQ(w.predictions.scores.data, lib.scores.data);
   EXPECT_EQ(w.prov.params.at("window"), 3);
@@ -213,7 +249,7 @@ TEST_F(SmoothStage, VotesWindowAndNone) {
   const auto n = semloc::readPredictions(d / "n.h5");
   EXPECT_EQ(n.predictions.label, pred_.predictions.label);
   EXPECT_EQ(n.predictions.scores.data, pred_.predictions.scores.data);
-  EXPECT_EQ(n.predictions.score_kind, "neighbour_fraction");
+  EXPECT_EQ(n.predictions.score_kind, "calibrated");
   EXPECT_NE(r.output.find("changed the label of 0 of 40 frames"), std::string::npos) << r.output;
 }
 
@@ -257,11 +293,15 @@ TEST_F(SmoothStage, ManifestTimestampsOrderAndReset) {
   const auto resets = semloc::resetsAtGaps(ts, order, 10.0);
   ASSERT_TRUE(resets[20]);
   for (const std::string method : {"hmm", "window"}) {
-    auto r = run(smooth(d / "pred.h5", "--method " + method + " --manifest " + (d / "m.json") + " --reset-gap 10",
+    // window 3: the grid's choice here may be 1, which no order changes
+    const std::string w = method == "window" ? " --window 3" : "";
+    semloc::SmoothGrid grid;
+    if (method == "window") grid.window = {3};
+    auto r = run(smooth(d / "pred.h5", "--method " + method + w + " --manifest " + (d / "m.json") + " --reset-gap 10",
                         d / "o.h5"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const auto s = semloc::readPredictions(d / "o.h5");
-    const auto want = library(pred_.predictions, method, {}, order, resets);
+    const auto want = library(pred_.predictions, method, grid, order, resets);
     EXPECT_EQ(s.predictions.label, want.label) << method;
     EXPECT_EQ(s.predictions.scores.data, want.scores.data) << method;
     EXPECT_EQ(s.frames.id, pred_.frames.id) << "rows stay in artifact order";
@@ -269,8 +309,8 @@ TEST_F(SmoothStage, ManifestTimestampsOrderAndReset) {
     EXPECT_EQ(s.prov.inputs.at(2).at("path"), d / "m.json");
     EXPECT_EQ(s.prov.params.at("reset_gap"), 10.0);
     // the test can tell: artifact order, or no reset, gives other scores
-    EXPECT_NE(want.scores.data, library(pred_.predictions, method, {}, identity(40)).scores.data) << method;
-    EXPECT_NE(want.scores.data, library(pred_.predictions, method, {}, order).scores.data) << method;
+    EXPECT_NE(want.scores.data, library(pred_.predictions, method, grid, identity(40)).scores.data) << method;
+    EXPECT_NE(want.scores.data, library(pred_.predictions, method, grid, order).scores.data) << method;
     fs::remove(d / "o.h5");
   }
   // a manifest without timestamps: manifest (= artifact) order
@@ -327,6 +367,7 @@ TEST_F(SmoothStage, BadInputsFailNamingTheFile) {
   auto info = model_.info;
   info.train_labels.resize(1);
   info.train_ids.resize(1);
+  info.calibration.reset();
   semloc::writeModel(d / "one.h5", info, *model_.classifier);
   expectFailsNaming(bin("smooth") + " --predictions " + (d / "pred.h5") + " --model " + (d / "one.h5") +
                         " --method hmm --out " + out,
@@ -338,10 +379,16 @@ TEST_F(SmoothStage, BadInputsFailNamingTheFile) {
   // an already smoothed artifact has no classifier scores for the hmm
   ASSERT_EQ(run(smooth(d / "pred.h5", "--method window", d / "w.h5")).exit_code, 0);
   expectFailsNaming(smooth(d / "w.h5", "--method hmm", out), d / "w.h5", out, "window_votes");
+  // scores another model made: the model calibrates, these are not calibrated
+  const auto votes = testPredictions(30, 11, "votes");
+  semloc::writePredictions(d / "votes.h5", votes);
+  expectFailsNaming(smooth(d / "votes.h5", "--method hmm", out), d / "votes.h5", out, "calibrates");
   // usage errors: exit 2, nothing written
   for (const std::string bad : {"--method viterbi", "--method window --window 0", "--method window --window 2.5",
                                 "--method hmm --prior -1", "--method hmm --floor nan", "--method hmm --floor 1",
-                                "--method hmm --reset-gap -2", "--method hmm --prior inf", ""}) {
+                                "--method hmm --reset-gap -2", "--method hmm --prior inf", "--method hmm --prior 1,,2",
+                                "--method hmm --transition sideways", "--method hmm --emission odds",
+                                "--method window --window 3,07", "--method hmm --floor 0x1", ""}) {
     auto r = run(smooth(d / "pred.h5", bad, out));
     EXPECT_EQ(r.exit_code, 2) << bad << "\n" << r.output;
     EXPECT_FALSE(fs::exists(out)) << bad;

@@ -67,9 +67,11 @@ TEST(GridReport, SmoothedRunsAreColumnGroupsAndCvIsComparedWithTest) {
   auto withCv = [](double cv, const char* split) {
     return json{{"params", {{"fit_info", {{"cv_accuracy", cv}, {"cv", {{"split", split}}}}}}}};
   };
-  auto report = [&](const std::string& name, json run, double acc, double bal, const json& prov) {
+  auto report = [&](const std::string& name, json run, double acc, double bal, const json& prov,
+                    const json& smoothing = nullptr) {
     json j = {{"semloc_report", 1}, {"run", run}, {"accuracy", acc}, {"balanced_accuracy", bal}, {"n_frames", 80}};
     if (!prov.is_null()) j["provenance"] = prov;
+    if (!smoothing.is_null()) j["smoothing"] = smoothing;
     writeText(d / name, j.dump());
     return d / name;
   };
@@ -79,9 +81,13 @@ TEST(GridReport, SmoothedRunsAreColumnGroupsAndCvIsComparedWithTest) {
   aw["smooth"] = "window";
   bh["smooth"] = "hmm";
   const std::vector<std::string> files = {
-      report("a.json", a, 0.50, 0.40, withCv(0.70, "blocks")), report("ah.json", ah, 0.60, 0.45, nullptr),
+      report("a.json", a, 0.50, 0.40, withCv(0.70, "blocks")), report("ah.json", ah, 0.60, 0.45, nullptr,
+                                                         json{{"method", "hmm"},
+                                                              {"cv_raw_balanced_accuracy", 0.50},
+                                                              {"cv_balanced_accuracy", 0.56}}),
       report("aw.json", aw, 0.55, 0.42, nullptr), report("b.json", b, 0.40, 0.30, withCv(0.50, "blocks")),
-      report("bh.json", bh, 0.35, 0.28, nullptr)};
+      report("bh.json", bh, 0.35, 0.28, nullptr,
+             json{{"method", "hmm"}, {"cv_raw_balanced_accuracy", 0.40}, {"cv_balanced_accuracy", 0.38}})};
   const std::string out = d / "out";
   auto r = run(bin("grid-report") + " --out-dir '" + out + "'" + joined(files));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -98,7 +104,12 @@ TEST(GridReport, SmoothedRunsAreColumnGroupsAndCvIsComparedWithTest) {
             std::string::npos)
       << md;
   EXPECT_NE(md.find("Smoothing hmm: accuracy up in 1, down in 1 of 2 runs; mean change +0.0250 accuracy, "
-                    "+0.0150 balanced accuracy."),
+                    "+0.0150 balanced accuracy (up in 1, down in 1)."),
+            std::string::npos)
+      << md;
+  // the CV of the smoothing on the training walk: (0.06 - 0.02) / 2 gained, ((0.56 - 0.45) + (0.38 - 0.28)) / 2 gap
+  EXPECT_NE(md.find("Smoothing hmm on the training walk (block CV, 2 runs): mean change +0.0200 balanced accuracy out "
+                    "of fold; mean CV - test gap of the smoothed balanced accuracy 0.1050."),
             std::string::npos)
       << md;
   EXPECT_NE(md.find("CV vs test (blocks folds, 2 runs): mean CV accuracy 0.6000, mean test accuracy 0.4500, mean gap 0.1500."),

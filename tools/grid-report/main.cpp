@@ -61,6 +61,9 @@ struct Entry {
   std::string smooth = "none";      // run.smooth: the temporal smoothing of the predictions
   std::optional<double> cv_accuracy;  // the model's cross-validated accuracy (svm's C/gamma search)
   std::string cv_split;             // its folds: "blocks" | "random" ("" when unknown)
+  // smoothed runs: balanced accuracy of the training walk's out-of-fold
+  // predictions, unsmoothed and smoothed (report.json "smoothing")
+  std::optional<double> cv_raw_balanced, cv_smooth_balanced;
   std::optional<std::string> gap;  // a cell that could not be computed, and why
 };
 
@@ -156,6 +159,13 @@ Entry readEntry(const std::string& file) {
   e.macro_f1 = optNumber(j, "macro_f1", file);
   if (j.contains("n_frames") && j.at("n_frames").is_number_integer())
     e.n_frames = j.at("n_frames").get<long long>();
+  if (j.contains("smoothing") && j["smoothing"].is_object()) {
+    const Json& sm = j["smoothing"];
+    if (sm.contains("cv_raw_balanced_accuracy") && sm["cv_raw_balanced_accuracy"].is_number())
+      e.cv_raw_balanced = sm["cv_raw_balanced_accuracy"].get<double>();
+    if (sm.contains("cv_balanced_accuracy") && sm["cv_balanced_accuracy"].is_number())
+      e.cv_smooth_balanced = sm["cv_balanced_accuracy"].get<double>();
+  }
   // classify records the model's fit_info in the predictions' provenance, which
   // score copies (smooth records its own parameters: no CV figure there)
   if (j.contains("provenance") && j["provenance"].is_object()) {
@@ -383,8 +393,8 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
 
   // what smoothing changes, per method, over the cells that have both
   for (const auto& m : methods) {
-    int n = 0, up = 0, down = 0;
-    double da = 0, db = 0;
+    int n = 0, up = 0, down = 0, bup = 0, bdown = 0, ncv = 0;
+    double da = 0, db = 0, cv_gain = 0, cv_test_gap = 0;
     int nb = 0;
     for (const auto& e : es) {
       auto it = sm.find(cellKey(e));
@@ -396,14 +406,28 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
       down += x.accuracy < e.accuracy;
       if (x.balanced && e.balanced) {
         db += *x.balanced - *e.balanced;
+        bup += *x.balanced > *e.balanced;
+        bdown += *x.balanced < *e.balanced;
         ++nb;
+        if (x.cv_raw_balanced && x.cv_smooth_balanced) {
+          ++ncv;
+          cv_gain += *x.cv_smooth_balanced - *x.cv_raw_balanced;
+          cv_test_gap += *x.cv_smooth_balanced - *x.balanced;
+        }
       }
     }
     if (n == 0) continue;
     s += "\nSmoothing " + m + ": accuracy up in " + std::to_string(up) + ", down in " + std::to_string(down) + " of " +
          std::to_string(n) + " runs; mean change " + (da >= 0 ? "+" : "") + fixed(da / n) + " accuracy" +
-         (nb ? std::string(", ") + (db >= 0 ? "+" : "") + fixed(db / nb) + " balanced accuracy" : std::string()) +
+         (nb ? std::string(", ") + (db >= 0 ? "+" : "") + fixed(db / nb) + " balanced accuracy (up in " +
+                   std::to_string(bup) + ", down in " + std::to_string(bdown) + ")"
+             : std::string()) +
          ".\n";
+    if (ncv)
+      s += "Smoothing " + m + " on the training walk (block CV, " + std::to_string(ncv) +
+           " runs): mean change " + (cv_gain >= 0 ? "+" : "") + fixed(cv_gain / ncv) +
+           " balanced accuracy out of fold; mean CV - test gap of the smoothed balanced accuracy " +
+           fixed(cv_test_gap / ncv) + ".\n";
   }
   // cross-validated accuracy of the training sequence against the test sequence
   if (any_cv) {

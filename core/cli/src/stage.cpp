@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <type_traits>
 
 #include "semloc/error.hpp"
 #include "semloc/files.hpp"
@@ -53,8 +54,6 @@ std::string realProblem(const std::string& v, double lo, double hi, const char* 
 
 const CLI::Validator kFiniteNonNegative([](std::string& v) { return realProblem(v, 0, -1, "a finite number >= 0"); },
                                         "NUMBER>=0", "finite non-negative");
-const CLI::Validator kUnitInterval([](std::string& v) { return realProblem(v, 0, 1, "in [0, 1) (and below 1/classes)"); },
-                                   "[0,1/C)", "floor");
 
 const CLI::Validator kDecimal([](std::string& v) { return decimalProblem(v, false, false); }, "DECIMAL", "decimal");
 const CLI::Validator kPositive([](std::string& v) { return decimalProblem(v, true, false); }, "INT>0", "positive");
@@ -68,11 +67,58 @@ StageCli::StageCli(std::string name, std::string description)
   app_.get_formatter()->column_width(34);
 }
 
+SmoothGrid& StageCli::smoothGridOptions() {
+  auto join = [](const auto& values) {
+    std::string s;
+    for (const auto& v : values) {
+      std::string item;
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) {
+        item = v;
+      } else {
+        char b[32];
+        std::snprintf(b, sizeof b, "%g", static_cast<double>(v));
+        item = b;
+      }
+      s += (s.empty() ? "" : ",") + item;
+    }
+    return s;
+  };
+  // CLI11 runs each option's callback once it is parsed: a bad list is a usage error (exit 2)
+  auto listOption = [&](const std::string& flag, const std::string& help, auto parse, auto& target) {
+    app_.add_option_function<std::string>(
+            flag,
+            [parse, &target, flag](const std::string& v) {
+              try {
+                target = parse(v, flag);
+              } catch (const Error& e) {
+                throw CLI::ValidationError(flag, e.what());
+              }
+            },
+            help)
+        ->default_str(join(target));
+  };
+  const std::string cv = " (comma-separated: chosen by block cross-validation on the training walk's out-of-fold "
+                         "scores; one value fixes it)";
+  listOption("--emission",
+             "hmm: posterior (the calibrated scores) | likelihood (divided by the training class frequencies)" + cv,
+             [](const std::string& v, const std::string& f) { return parseEmissionList(v, f); }, grid_.emission);
+  listOption("--transition",
+             "hmm: transition model, stay (stay versus move) | symmetric (room changes counted both ways) | "
+             "directed (as the training walk went)" + cv,
+             [](const std::string& v, const std::string& f) { return parseTransitionList(v, f); }, grid_.transition);
+  listOption("--prior", "hmm: pseudo-count of the transition model and of the initial distribution" + cv,
+             [](const std::string& v, const std::string& f) { return parseNumberList(v, f, false); }, grid_.prior);
+  listOption("--floor", "hmm: smallest emission probability of a class, in [0, 1/classes)" + cv,
+             [](const std::string& v, const std::string& f) { return parseNumberList(v, f, true); }, grid_.floor);
+  listOption("--window", "window: frames of the majority vote, this one included (1 = the raw labels)" + cv,
+             [](const std::string& v, const std::string& f) { return parseWindowList(v, f); }, grid_.window);
+  return grid_;
+}
+
 const CLI::Validator& StageCli::decimal() { return kDecimal; }
 const CLI::Validator& StageCli::positive() { return kPositive; }
 const CLI::Validator& StageCli::nonNegative() { return kNonNegative; }
 const CLI::Validator& StageCli::finiteNonNegative() { return kFiniteNonNegative; }
-const CLI::Validator& StageCli::smoothingFloor() { return kUnitInterval; }
 
 int& StageCli::threadsOption() {
   app_.add_option("--threads", threads_, "worker threads (0 = all cores); output does not depend on it")

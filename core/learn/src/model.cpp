@@ -1,5 +1,8 @@
 #include "semloc/model.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 #include "semloc/error.hpp"
 #include "semloc/h5io.hpp"
 #include "semloc/registry.hpp"
@@ -32,6 +35,22 @@ void writeModel(const std::string& path, const ModelInfo& m, const Classifier& c
   tr.attr("sequence", m.sequence);
   auto g = root.group("model");
   c.save(g);
+  if (m.calibration) {
+    const auto& cal = *m.calibration;
+    auto k = root.group("calibration");
+    k.attr("raw_kind", cal.raw_kind);
+    k.attr("temperature", cal.temperature);
+    k.attr("fitted", static_cast<std::int64_t>(cal.fit.fitted));
+    k.attr("fit_rows", static_cast<std::int64_t>(cal.fit.rows));
+    k.attr("nll", cal.fit.nll);
+    k.attr("nll_at_1", cal.fit.nll_at_1);
+    k.attr("folds", static_cast<std::int64_t>(cal.folds));
+    if (cal.folds > 0) {
+      k.write("cv_labels", cal.cv.label);
+      k.write("cv_scores", cal.cv.scores.data, {cal.cv.scores.rows, cal.cv.scores.cols});
+      k.write("cv_fold", cal.cv_fold);
+    }
+  }
   w.commit();
 }
 
@@ -67,6 +86,44 @@ Model readModel(const std::string& path) {
   if (m.train_labels.size() != m.train_ids.size()) tr.fail("ids", "length differs from labels");
   for (auto l : m.train_labels)
     if (l < 0 || l >= static_cast<int>(m.classes.size())) tr.fail("labels", "label outside the class list");
+
+  if (root.has("calibration")) {
+    auto k = root.openGroup("calibration");
+    Calibration cal;
+    cal.raw_kind = k.attrString("raw_kind");
+    cal.temperature = k.attrDouble("temperature");
+    if (!(cal.temperature > 0) || !std::isfinite(cal.temperature))
+      k.fail("", "temperature " + std::to_string(cal.temperature) + " is not a positive number");
+    cal.fit.temperature = cal.temperature;
+    cal.fit.fitted = k.attrInt("fitted") != 0;
+    cal.fit.rows = static_cast<std::size_t>(std::max<std::int64_t>(0, k.attrInt("fit_rows")));
+    cal.fit.nll = k.attrDouble("nll");
+    cal.fit.nll_at_1 = k.attrDouble("nll_at_1");
+    const auto folds = k.attrInt("folds");
+    const std::size_t n = m.train_labels.size(), C = m.classes.size();
+    if (folds < 0 || (folds > 0 && (folds < 2 || static_cast<std::size_t>(folds) > n)))
+      k.fail("", "folds " + std::to_string(folds) + " is not 0 or in [2, " + std::to_string(n) + "]");
+    cal.folds = static_cast<int>(folds);
+    if (cal.folds > 0) {
+      k.read("cv_labels", cal.cv.label);
+      std::vector<hsize_t> dims;
+      k.read("cv_scores", cal.cv.scores.data, &dims);
+      k.read("cv_fold", cal.cv_fold);
+      if (cal.cv.label.size() != n) k.fail("cv_labels", "length differs from the training labels");
+      if (dims.size() != 2 || dims[0] != n || dims[1] != C) k.fail("cv_scores", "shape is not [frames, classes]");
+      if (cal.cv_fold.size() != n) k.fail("cv_fold", "length differs from the training labels");
+      for (auto l : cal.cv.label)
+        if (l < 0 || static_cast<std::size_t>(l) >= C) k.fail("cv_labels", "label outside the class list");
+      for (auto f : cal.cv_fold)
+        if (f < 0 || f >= cal.folds) k.fail("cv_fold", "block outside [0, folds)");
+      for (float v : cal.cv.scores.data)
+        if (!(v >= 0.0f && v <= 1.0f)) k.fail("cv_scores", "a score outside [0, 1]");
+      cal.cv.scores.rows = n;
+      cal.cv.scores.cols = C;
+      cal.cv.score_kind = kCalibratedKind;
+    }
+    m.calibration = std::move(cal);
+  }
 
   if (!ClassifierRegistry::instance().has(m.classifier))
     fail(path, "classifier '" + m.classifier + "' is not known to this semloc");
@@ -114,7 +171,7 @@ void requireLabels(const HistogramSet& h, const std::string& path) {
 }
 
 Model trainModel(const HistogramSet& h, const std::string& path, const std::string& classifier,
-                 const Params& params, const Provenance& prov) {
+                 const Params& params, const Provenance& prov, int calibration_folds) {
   requireLabels(h, path);
   if (h.frames.size() == 0) fail(path, "no frames to train on");
   Model out;
@@ -139,7 +196,31 @@ Model trainModel(const HistogramSet& h, const std::string& path, const std::stri
   m.classes = h.classes;
   m.train_labels = h.frames.label;
   m.train_ids = h.frames.id;
+  if (calibration_folds >= 2) {
+    Json tuned = params.json();
+    const Json chosen = out.classifier->tunedParams();
+    for (const auto& [key, value] : chosen.items()) tuned[key] = value;
+    try {
+      m.calibration = fitCalibration(h.histograms, h.frames.label, static_cast<int>(h.classes.size()), classifier,
+                                     Params(tuned), calibration_folds);
+    } catch (const Error& e) {
+      fail(path, std::string("calibration: ") + e.what());
+    }
+  }
   return out;
+}
+
+std::vector<std::uint8_t> trainedClasses(const ModelInfo& info) {
+  std::vector<std::uint8_t> present(info.classes.size(), 0);
+  for (auto l : info.train_labels)
+    if (l >= 0 && static_cast<std::size_t>(l) < present.size()) present[static_cast<std::size_t>(l)] = 1;
+  return present;
+}
+
+PredictionSet predictCalibrated(const Model& m, const Matrix& x) {
+  PredictionSet p = m.classifier->predict(x);
+  if (!m.info.calibration) return p;
+  return calibrateSet(p, m.info.calibration->temperature, trainedClasses(m.info));
 }
 
 void checkHistogramsAgainstModel(const Model& model, const std::string& model_path, const HistogramSet& h,
@@ -174,7 +255,7 @@ PredictionArtifact classifyHistograms(const Model& model, const std::string& mod
   p.prov = prov;
   p.classifier = m.classifier;
   try {
-    p.predictions = model.classifier->predict(h.histograms);
+    p.predictions = predictCalibrated(model, h.histograms);
   } catch (const Error& e) {
     fail(hist_path, e.what());
   }

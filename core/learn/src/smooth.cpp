@@ -1,10 +1,13 @@
 #include "semloc/smooth.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 
 #include "semloc/error.hpp"
+#include "semloc/metrics.hpp"
 
 namespace semloc {
 
@@ -32,13 +35,37 @@ void normalizeOrUniform(double* v, int n) {
 
 }  // namespace
 
-std::vector<double> transitionMatrix(const std::vector<std::int32_t>& labels, int n_classes, double prior) {
+const std::vector<std::string>& transitionModels() {
+  static const std::vector<std::string> m{"stay", "symmetric", "directed"};
+  return m;
+}
+
+std::vector<double> transitionMatrix(const std::vector<std::int32_t>& labels, int n_classes, double prior,
+                                     const std::string& model) {
   checkChainArgs(labels, n_classes, prior, "transitionMatrix");
+  const auto& known = transitionModels();
+  if (std::find(known.begin(), known.end(), model) == known.end())
+    throw Error("unknown transition model '" + model + "' (known: stay, symmetric, directed)");
   const auto n = static_cast<std::size_t>(n_classes);
+  if (model == "stay") {
+    double pairs = 0.0, moves = 0.0;
+    for (std::size_t t = 1; t < labels.size(); ++t)
+      if (labels[t - 1] >= 0 && labels[t] >= 0) {
+        pairs += 1.0;
+        moves += labels[t - 1] != labels[t];
+      }
+    const double m = pairs + 2 * prior > 0 ? (moves + prior) / (pairs + 2 * prior) : 0.5;
+    std::vector<double> a(n * n, n > 1 ? m / static_cast<double>(n - 1) : 0.0);
+    for (std::size_t i = 0; i < n; ++i) a[i * n + i] = n > 1 ? 1.0 - m : 1.0;
+    return a;
+  }
   std::vector<double> a(n * n, prior);
   for (std::size_t t = 1; t < labels.size(); ++t)
-    if (labels[t - 1] >= 0 && labels[t] >= 0)
-      a[static_cast<std::size_t>(labels[t - 1]) * n + static_cast<std::size_t>(labels[t])] += 1.0;
+    if (labels[t - 1] >= 0 && labels[t] >= 0) {
+      const auto i = static_cast<std::size_t>(labels[t - 1]), j = static_cast<std::size_t>(labels[t]);
+      a[i * n + j] += 1.0;
+      if (model == "symmetric") a[j * n + i] += 1.0;
+    }
   for (std::size_t i = 0; i < n; ++i) normalizeOrUniform(a.data() + i * n, n_classes);
   return a;
 }
@@ -57,9 +84,9 @@ std::vector<double> scoresToDistribution(const float* scores, int C, const std::
   if (!std::isfinite(floor) || floor < 0 || floor >= 1)
     throw Error("scoresToDistribution: floor " + std::to_string(floor) + " is outside [0, 1)");
   const bool votes = score_kind == "votes";
-  if (!votes && score_kind != "probability" && score_kind != "neighbour_fraction")
+  if (!votes && score_kind != "calibrated" && score_kind != "probability" && score_kind != "neighbour_fraction")
     throw Error("scoresToDistribution: unknown score kind '" + score_kind +
-                "' (known: votes, probability, neighbour_fraction)");
+                "' (known: calibrated, votes, probability, neighbour_fraction)");
   std::vector<double> e(static_cast<std::size_t>(C));
   for (int c = 0; c < C; ++c) {
     const double v = scores[c];
@@ -101,6 +128,8 @@ OnlineSmoother::OnlineSmoother(const std::string& method, int n_classes, std::ve
   for (std::size_t i = 0; i < n; ++i) checkDistribution(a_.data() + i * n, "transition row " + std::to_string(i));
   checkDistribution(pi_.data(), "initial distribution");
   if (o_.window < 1) throw Error(who + "window " + std::to_string(o_.window) + " must be at least 1");
+  if (o_.emission != "posterior" && o_.emission != "likelihood")
+    throw Error(who + "emission '" + o_.emission + "' is not one of posterior, likelihood");
   if (!std::isfinite(o_.floor) || o_.floor < 0 || o_.floor >= 1.0 / n_)
     throw Error(who + "floor " + std::to_string(o_.floor) + " is outside [0, 1/" + std::to_string(n_) + ")");
   alpha_.assign(n, 0.0);
@@ -150,7 +179,14 @@ SmoothStep OnlineSmoother::step(const float* scores, std::int32_t raw_label, con
     return out;
   }
   // hmm: causal forward filter
-  const std::vector<double> e = scoresToDistribution(scores, n_, score_kind, o_.floor);
+  const bool likelihood = o_.emission == "likelihood";
+  std::vector<double> e = scoresToDistribution(scores, n_, score_kind, likelihood ? 0.0 : o_.floor);
+  if (likelihood) {  // p(c | x) / p(c): a scaled likelihood p(x | c) / p(x); then the floor
+    for (std::size_t j = 0; j < n; ++j) e[j] = pi_[j] > 0 ? e[j] / pi_[j] : 0.0;
+    normalizeOrUniform(e.data(), n_);
+    for (auto& v : e) v = std::max(v, o_.floor);
+    normalizeOrUniform(e.data(), n_);
+  }
   std::vector<double> next(n, 0.0);
   if (started_) {
     for (std::size_t i = 0; i < n; ++i) {
@@ -257,6 +293,206 @@ std::vector<bool> resetsAtGaps(const std::vector<std::optional<double>>& timesta
     if (a && b && *b - *a > gap) r[k] = true;
   }
   return r;
+}
+
+// ------------------------------------------------------------ choosing by CV
+
+namespace {
+
+std::vector<std::string> splitList(const std::string& text, const std::string& option) {
+  std::vector<std::string> out;
+  std::size_t a = 0;
+  while (true) {
+    const std::size_t b = text.find(',', a);
+    std::string item = text.substr(a, b == std::string::npos ? std::string::npos : b - a);
+    while (!item.empty() && item.front() == ' ') item.erase(item.begin());
+    while (!item.empty() && item.back() == ' ') item.pop_back();
+    if (item.empty()) throw Error(option + " '" + text + "': an empty value in the list");
+    out.push_back(item);
+    if (b == std::string::npos) break;
+    a = b + 1;
+  }
+  return out;
+}
+
+/// A plain decimal number: digits, at most one point, an optional exponent.
+bool plainNumber(const std::string& s, double& v) {
+  std::size_t i = 0, digits = 0;
+  while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
+  if (i < s.size() && s[i] == '.') {
+    ++i;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++digits;
+  }
+  if (digits == 0) return false;
+  if (i < s.size() && (s[i] == 'e' || s[i] == 'E')) {
+    ++i;
+    if (i < s.size() && (s[i] == '+' || s[i] == '-')) ++i;
+    std::size_t e = 0;
+    while (i < s.size() && std::isdigit(static_cast<unsigned char>(s[i]))) ++i, ++e;
+    if (e == 0) return false;
+  }
+  if (i != s.size()) return false;
+  v = std::strtod(s.c_str(), nullptr);
+  return std::isfinite(v);
+}
+
+struct Candidate {
+  SmoothOptions o;
+  double accuracy = 0.0, balanced = 0.0;
+};
+
+/// Pooled out-of-fold metrics of labels against the training truth.
+void score(const std::vector<std::int32_t>& truth, const std::vector<std::int32_t>& pred, int C, double& acc,
+           double& bal) {
+  const Metrics m = computeMetrics(truth, pred, static_cast<std::size_t>(C));
+  acc = m.accuracy;
+  bal = m.balanced_accuracy.value_or(0.0);
+}
+
+/// The smoothed out-of-fold labels of one candidate (see chooseSmoothing).
+std::vector<std::int32_t> smoothOutOfFold(const std::string& method, const SmoothOptions& o, const ModelInfo& info,
+                                          const Calibration& cal) {
+  const int C = static_cast<int>(info.classes.size());
+  const std::size_t n = info.train_labels.size(), Cs = static_cast<std::size_t>(C);
+  std::vector<std::int32_t> out(n, -1);
+  for (int f = 0; f < cal.folds; ++f) {
+    std::vector<std::int32_t> outside = info.train_labels;
+    for (std::size_t i = 0; i < n; ++i)
+      if (cal.cv_fold[i] == f) outside[i] = -1;
+    OnlineSmoother s(method, C, transitionMatrix(outside, C, o.prior, o.transition),
+                     initialDistribution(outside, C, o.prior), o);
+    for (std::size_t i = 0; i < n; ++i)
+      if (cal.cv_fold[i] == f) out[i] = s.step(cal.cv.scores.data.data() + i * Cs, cal.cv.label[i], cal.cv.score_kind).label;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::vector<std::string> parseTransitionList(const std::string& text, const std::string& option) {
+  auto items = splitList(text, option);
+  const auto& known = transitionModels();
+  for (const auto& t : items)
+    if (std::find(known.begin(), known.end(), t) == known.end())
+      throw Error(option + " '" + text + "': '" + t + "' is not a transition model (stay, symmetric, directed)");
+  return items;
+}
+
+std::vector<std::string> parseEmissionList(const std::string& text, const std::string& option) {
+  auto items = splitList(text, option);
+  for (const auto& t : items)
+    if (t != "posterior" && t != "likelihood")
+      throw Error(option + " '" + text + "': '" + t + "' is not an emission (posterior, likelihood)");
+  return items;
+}
+
+std::vector<double> parseNumberList(const std::string& text, const std::string& option, bool below_one) {
+  std::vector<double> out;
+  for (const auto& t : splitList(text, option)) {
+    double v = 0.0;
+    if (!plainNumber(t, v) || v < 0 || (below_one && v >= 1))
+      throw Error(option + " '" + text + "': '" + t + "' is not a plain number " +
+                  (below_one ? "in [0, 1)" : ">= 0"));
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<int> parseWindowList(const std::string& text, const std::string& option) {
+  std::vector<int> out;
+  for (const auto& t : splitList(text, option)) {
+    bool ok = !t.empty() && t.size() <= 6 && t[0] != '0';
+    for (char ch : t) ok = ok && std::isdigit(static_cast<unsigned char>(ch));
+    if (!ok) throw Error(option + " '" + text + "': '" + t + "' is not a decimal integer >= 1 (at most 999999)");
+    out.push_back(std::stoi(t));
+  }
+  return out;
+}
+
+SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, const SmoothGrid& grid) {
+  if (method != "hmm" && method != "window" && method != "none")
+    throw Error("unknown smoothing method '" + method + "' (known: hmm, window, none)");
+  const int C = static_cast<int>(info.classes.size());
+  if (C < 1) throw Error("smoothing: the model has no classes");
+  std::vector<Candidate> cands;
+  if (method == "hmm") {
+    std::vector<double> floors;
+    for (double f : grid.floor)
+      if (f < 1.0 / C) floors.push_back(f);
+    if (floors.empty())
+      throw Error("smoothing: no --floor value is below 1/" + std::to_string(C) + " for the " + std::to_string(C) +
+                  " classes");
+    for (const auto& em : grid.emission)
+      for (const auto& t : grid.transition)
+        for (double p : grid.prior)
+          for (double f : floors) {
+            Candidate c;
+            c.o.emission = em;
+            c.o.transition = t;
+            c.o.prior = p;
+            c.o.floor = f;
+            cands.push_back(c);
+          }
+  } else if (method == "window") {
+    for (int w : grid.window) {
+      Candidate c;
+      c.o.window = w;
+      cands.push_back(c);
+    }
+  } else {
+    cands.emplace_back();
+  }
+  if (cands.empty()) throw Error("smoothing: an empty grid of candidates");
+  SmoothChoice out;
+  out.method = method;
+  out.cv = nullptr;
+  const Calibration* cal = info.calibration && info.calibration->folds > 0 ? &*info.calibration : nullptr;
+  std::size_t best = 0;
+  if (cal) {
+    const auto& truth = info.train_labels;
+    Json cv = Json::object();
+    cv["folds"] = cal->folds;
+    cv["metric"] = "balanced_accuracy";
+    cv["frames"] = truth.size();
+    cv["temperature"] = cal->temperature;
+    double acc = 0.0, bal = 0.0;
+    score(truth, cal->cv.label, C, acc, bal);
+    cv["raw"] = {{"accuracy", acc}, {"balanced_accuracy", bal}};
+    Json rows = Json::array();
+    for (std::size_t k = 0; k < cands.size(); ++k) {
+      auto& c = cands[k];
+      score(truth, smoothOutOfFold(method, c.o, info, *cal), C, c.accuracy, c.balanced);
+      Json r = method == "hmm"      ? Json{{"emission", c.o.emission},
+                                          {"transition", c.o.transition},
+                                          {"prior", c.o.prior},
+                                          {"floor", c.o.floor}}
+               : method == "window" ? Json{{"window", c.o.window}}
+                                    : Json::object();
+      r["accuracy"] = c.accuracy;
+      r["balanced_accuracy"] = c.balanced;
+      rows.push_back(r);
+      if (k > 0 && (c.balanced > cands[best].balanced ||
+                    (c.balanced == cands[best].balanced && c.accuracy > cands[best].accuracy)))
+        best = k;
+    }
+    cv["chosen"] = rows[best];
+    cv["grid"] = rows;
+    out.cv = cv;
+  } else if (cands.size() > 1) {
+    throw Error("smoothing " + method + ": " + std::to_string(cands.size()) +
+                " candidates to choose among, but the model has no out-of-fold predictions (trained by an older "
+                "semloc, or with --calibration-folds 0): retrain it, or give one value each of --transition, "
+                "--prior and --floor (hmm) or --window (window)");
+  }
+  out.options = cands[best].o;
+  out.tuned = cands.size() > 1;
+  out.transition = transitionMatrix(info.train_labels, C, out.options.prior, out.options.transition);
+  out.initial = initialDistribution(info.train_labels, C, out.options.prior);
+  return out;
+}
+
+OnlineSmoother makeSmoother(const SmoothChoice& c, int n_classes) {
+  return OnlineSmoother(c.method, n_classes, c.transition, c.initial, c.options);
 }
 
 }  // namespace semloc

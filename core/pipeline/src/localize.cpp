@@ -1,6 +1,7 @@
 #include "semloc/localize.hpp"
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 
@@ -105,7 +106,7 @@ TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dict
   return r;
 }
 
-Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothOptions& so) : run_(std::move(run)) {
+Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothGrid& grid) : run_(std::move(run)) {
   // plug-ins made once; prepare() before any parallel region (RangeImage tables)
   if (!run_.global) {
     detector_ = DetectorRegistry::instance().get(run_.detector).make(run_.detector_params);
@@ -116,11 +117,18 @@ Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothOpti
   if (feature_->isGlobal() != run_.global)
     fail(run_.model_path, "feature " + run_.feature + " is " + (feature_->isGlobal() ? "global" : "local") +
                               " but the model's encoding is " + run_.model.info.encoding);
+  choice_.method = "none";
   if (smooth != "none") {
     const auto& info = run_.model.info;
-    const int c = static_cast<int>(info.classes.size());
-    smoother_ = std::make_unique<OnlineSmoother>(smooth, c, transitionMatrix(info.train_labels, c, so.prior),
-                                                 initialDistribution(info.train_labels, c, so.prior), so);
+    if (info.train_labels.size() < 2)
+      fail(run_.model_path, "the model has " + std::to_string(info.train_labels.size()) +
+                                " training frame(s); smoothing needs at least 2 to learn transitions");
+    try {
+      choice_ = chooseSmoothing(smooth, info, grid);
+    } catch (const Error& e) {
+      fail(run_.model_path, e.what());
+    }
+    smoother_ = std::make_unique<OnlineSmoother>(makeSmoother(choice_, static_cast<int>(info.classes.size())));
   }
 }
 
@@ -177,7 +185,7 @@ Localization Localizer::localize(const std::string& path) {
   x.rows = 1;
   x.cols = row.size();
   x.data = std::move(row);
-  PredictionSet p = run_.model.classifier->predict(x);
+  PredictionSet p = predictCalibrated(run_.model, x);
   out.ms.classify = msSince(t);
   if (p.label.size() != 1 || p.scores.rows != 1) fail(run_.model_path, "classifier gave no prediction");
   out.label = p.label[0];
@@ -190,6 +198,24 @@ Localization Localizer::localize(const std::string& path) {
   }
   out.ms.total = msSince(t_start);
   return out;
+}
+
+std::string smoothingChosen(const SmoothChoice& c) {
+  if (c.method == "none") return "";
+  char b[160];
+  if (c.method == "hmm")
+    std::snprintf(b, sizeof b, " (emission %s, transition %s, prior %g, floor %g", c.options.emission.c_str(),
+                  c.options.transition.c_str(), c.options.prior, c.options.floor);
+  else
+    std::snprintf(b, sizeof b, " (window %d", c.options.window);
+  std::string s = b;
+  if (!c.cv.is_null()) {
+    std::snprintf(b, sizeof b, "; %s by %d-block CV: balanced accuracy %.4f out of fold -> %.4f smoothed",
+                  c.tuned ? "chosen" : "evaluated", c.cv["folds"].get<int>(),
+                  c.cv["raw"]["balanced_accuracy"].get<double>(), c.cv["chosen"]["balanced_accuracy"].get<double>());
+    s += b;
+  }
+  return s + ")";
 }
 
 Json localizationJson(const Localization& l, const ClassList& classes) {

@@ -409,7 +409,7 @@ StageTotals classifySequence(const Model& model, const std::string& model_path, 
     const std::size_t b = std::min(n, a + block);
     PredictionSet p;
     try {
-      p = model.classifier->predict(r.rows(a, b));
+      p = predictCalibrated(model, r.rows(a, b));
     } catch (const Error& e) {
       fail(histograms_path, e.what());
     }

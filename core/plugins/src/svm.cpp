@@ -27,9 +27,13 @@
 // labels are indices into /classes); attributes gamma, gamma_scale, C, dim,
 // n_classes, probability.
 //
-// scores: "votes" (one-vs-one votes per class) or, with probability=true,
-// "probability" (libsvm's pairwise-coupling estimates; libsvm's internal
-// 5-fold CV for them uses rand(), seeded with srand(seed) before training).
+// scores: "decision" (per class c, the mean over the other classes j of the
+// one-vs-one decision value of the pair (c, j), signed towards c; classes the
+// model never saw get 0; the label is libsvm's one-vs-one vote winner) or,
+// with probability=true, "probability" (libsvm's pairwise-coupling estimates;
+// libsvm's internal 5-fold CV for them uses rand(), seeded with srand(seed)
+// before training: random folds, so on a walk they come out over-confident).
+// train turns either into calibrated probabilities (calibration.hpp).
 #include <libsvm/svm.h>
 #include <sys/mman.h>
 #include <unistd.h>
@@ -325,7 +329,7 @@ class Svm final : public Classifier {
     out.scores.rows = x.rows;
     out.scores.cols = static_cast<std::size_t>(n_classes_);
     out.scores.data.assign(out.scores.rows * out.scores.cols, 0.0f);
-    out.score_kind = o_.probability ? "probability" : "votes";
+    out.score_kind = o_.probability ? "probability" : "decision";
     parallelFor(x.rows, [&](std::size_t r) {
       std::vector<svm_node> node(l + 2);
       node[0].index = 0;
@@ -344,11 +348,18 @@ class Svm final : public Classifier {
         label = svm_predict_probability(model_.get(), node.data(), prob.data());
         for (std::size_t c = 0; c < nr; ++c) sc[model_->label[c]] = static_cast<float>(prob[c]);
       } else {
-        std::vector<double> dec(nr * (nr - 1) / 2 + 1);
+        // per class: the mean of its one-vs-one decision values, oriented
+        // towards it (libsvm's label is still the vote winner)
+        std::vector<double> dec(nr * (nr - 1) / 2 + 1), sum(nr, 0.0);
         label = svm_predict_values(model_.get(), node.data(), dec.data());
         std::size_t p = 0;
         for (std::size_t i = 0; i < nr; ++i)
-          for (std::size_t j = i + 1; j < nr; ++j, ++p) sc[model_->label[dec[p] > 0 ? i : j]] += 1.0f;
+          for (std::size_t j = i + 1; j < nr; ++j, ++p) {
+            sum[i] += dec[p];
+            sum[j] -= dec[p];
+          }
+        for (std::size_t c = 0; c < nr; ++c)
+          sc[model_->label[c]] = static_cast<float>(nr > 1 ? sum[c] / static_cast<double>(nr - 1) : 0.0);
       }
       out.label[r] = static_cast<std::int32_t>(label);
     });
@@ -401,6 +412,7 @@ class Svm final : public Classifier {
   }
 
   Json fitInfo() const override { return info_; }
+  Json tunedParams() const override { return {{"C", C_}, {"gamma_scale", gamma_scale_}, {"cv_folds", 0}}; }
 
  private:
   static bool better(double acc, double c, double g, double best_acc, double best_c, double best_g) {
@@ -491,7 +503,7 @@ SEMLOC_REGISTER(Classifier,
                   {"c_grid", "0.1,1,10,100,1000", "comma-separated C values searched"},
                   {"gamma_scale_grid", "0.25,0.5,1,2,4", "comma-separated gamma_scale values searched"},
                   {"class_weight", "none", "none | balanced (C_c = C * n / (n_present_classes * n_c))"},
-                  {"probability", false, "libsvm probability estimates as scores (else one-vs-one votes)"},
+                  {"probability", false, "libsvm probability estimates as scores (else per-class one-vs-one decision values)"},
                   {"eps", 0.001, "libsvm stopping tolerance (svm-train -e)"},
                   {"seed", 1,
                    "seed of the CV folds (cv_split=random) and of libsvm's probability CV; train/validate --seed "

@@ -115,6 +115,25 @@ Report buildReport(const PredictionArtifact& p, const std::string& path,
   return r;
 }
 
+Json smoothingSummary(const Json& provenance) {
+  if (provenance.value("stage", std::string()) != "smooth" || !provenance.contains("params") ||
+      !provenance.at("params").is_object())
+    return nullptr;
+  const Json& p = provenance.at("params");
+  Json s = Json::object();
+  for (const char* k : {"method", "emission", "transition_model", "prior", "floor", "window", "temperature", "tuned"})
+    if (p.contains(k)) s[k] = p.at(k);
+  if (p.contains("cv") && p.at("cv").is_object()) {
+    const Json& cv = p.at("cv");
+    s["cv_folds"] = cv.value("folds", 0);
+    if (cv.contains("raw")) s["cv_raw_balanced_accuracy"] = cv.at("raw").value("balanced_accuracy", 0.0);
+    if (cv.contains("raw")) s["cv_raw_accuracy"] = cv.at("raw").value("accuracy", 0.0);
+    if (cv.contains("chosen")) s["cv_balanced_accuracy"] = cv.at("chosen").value("balanced_accuracy", 0.0);
+    if (cv.contains("chosen")) s["cv_accuracy"] = cv.at("chosen").value("accuracy", 0.0);
+  }
+  return s;
+}
+
 Json reportJson(const Report& r) {
   const Metrics& m = r.metrics;
   const std::size_t C = m.n_classes;
@@ -156,6 +175,7 @@ Json reportJson(const Report& r) {
   j["confusion"] = counts;
   j["confusion_normalized"] = norm;
   j["confusion_axes"] = "rows = truth, cols = predicted, in the order of classes";
+  j["smoothing"] = smoothingSummary(r.provenance);
   j["provenance"] = r.provenance;
   j["definitions"] = definitions();
   return j;
@@ -178,6 +198,27 @@ std::string reportMarkdown(const Report& r) {
   if (!pstr("score_kind").empty()) s += " (scores: " + pstr("score_kind") + ")";
   s += "; sequence: " + pstr("sequence") + "; frames: " + std::to_string(m.n_frames) + "\n";
   if (r.run.is_object()) s += "- Run: " + runSummary(r.run) + "\n";
+  if (const Json sm = smoothingSummary(pv); !sm.is_null()) {
+    auto num = [&](const char* k) {
+      return sm.contains(k) && sm.at(k).is_number() ? fixed(sm.at(k).get<double>()) : std::string(kUndefinedMd);
+    };
+    auto g = [&](const char* k) {
+      char b[32];
+      std::snprintf(b, sizeof b, "%g", sm.contains(k) && sm.at(k).is_number() ? sm.at(k).get<double>() : 0.0);
+      return std::string(b);
+    };
+    const std::string method = sm.value("method", std::string());
+    s += "- Smoothing: " + method;
+    if (method == "hmm")
+      s += ", " + sm.value("emission", std::string()) + " emissions, transition " + sm.value("transition_model", std::string()) + ", prior " + g("prior") + ", floor " +
+           g("floor") + " over calibrated scores (temperature " + g("temperature") + ")";
+    if (method == "window") s += ", window " + g("window");
+    if (sm.contains("cv_folds"))
+      s += std::string("; ") + (sm.value("tuned", false) ? "chosen" : "evaluated") + " by " + g("cv_folds") +
+           "-block cross-validation on the training walk: balanced accuracy " + num("cv_raw_balanced_accuracy") +
+           " unsmoothed -> " + num("cv_balanced_accuracy") + " smoothed (out of fold)";
+    s += "\n";
+  }
   s += "\n| Accuracy | Balanced accuracy | Macro F1 | Macro precision |\n|---:|---:|---:|---:|\n";
   s += "| " + fixed(m.accuracy) + " (" + std::to_string(m.correct) + "/" +
        std::to_string(m.n_frames) + ") | " + mdNum(m.balanced_accuracy) + " | " +

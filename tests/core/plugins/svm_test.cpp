@@ -38,13 +38,17 @@ TEST(Svm, SeparableToyDataIsLearnedPerfectly) {
   EXPECT_EQ(p.label, train.y);
   auto q = svm->predict(test.x);
   EXPECT_EQ(q.label, test.y);
-  EXPECT_EQ(q.score_kind, "votes");
+  EXPECT_EQ(q.score_kind, "decision");
   ASSERT_EQ(q.scores.cols, 3u);
   for (std::size_t r = 0; r < q.scores.rows; ++r) {
     float sum = 0;
     for (std::size_t c = 0; c < 3; ++c) sum += q.scores.row(r)[c];
-    EXPECT_EQ(sum, 3.0f);  // 3 pairs, one vote each
-    EXPECT_EQ(q.scores.row(r)[q.label[r]], 2.0f);
+    EXPECT_NEAR(sum, 0.0f, 1e-5);  // each pair's value counts + for one class, - for the other
+    // separable data: the vote winner wins every pair, so its mean decision value is the largest and positive
+    const float* s = q.scores.row(r);
+    EXPECT_GT(s[q.label[r]], 0.0f);
+    for (std::size_t c = 0; c < 3; ++c)
+      if (static_cast<std::int32_t>(c) != q.label[r]) EXPECT_LT(s[c], s[q.label[r]]);
   }
   const Json info = svm->fitInfo();
   ASSERT_TRUE(info.contains("cv"));

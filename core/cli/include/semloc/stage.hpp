@@ -16,6 +16,7 @@
 #include "semloc/params.hpp"
 #include "semloc/pipeline.hpp"
 #include "semloc/progress.hpp"
+#include "semloc/smooth.hpp"
 
 namespace semloc {
 
@@ -38,16 +39,19 @@ class StageCli {
   /// Decimal integers >= 1 and >= 0; messages never print a 300-digit bound.
   static const CLI::Validator& positive();
   static const CLI::Validator& nonNegative();
-  /// Real numbers: finite and >= 0; finite and in [0, 1) (the smoothing
-  /// floor, which smooth and localize then check against 1/classes).
+  /// Real numbers: finite and >= 0.
   static const CLI::Validator& finiteNonNegative();
-  static const CLI::Validator& smoothingFloor();
 
   /// Exit status of every stage: 0 done, 1 error (a file or its content; the
   /// message names it), 2 usage error (options), 3 gap (the data cannot
   /// support the computation, e.g. fewer descriptors than K: `<out>.gap`
   /// holds the cause), 128+N killed by signal N (no temporary file left).
   static constexpr int kExitError = 1, kExitUsage = 2, kExitGap = 3;
+  /// Adds the smoothing candidates of smooth and localize: --transition,
+  /// --prior, --floor (hmm) and --window (window), each a comma-separated
+  /// list (default: SmoothGrid's), checked as they are parsed (exit 2); the
+  /// returned grid holds the parsed values once run() has parsed.
+  SmoothGrid& smoothGridOptions();
   /// Adds a repeatable option (e.g. --param) of KEY=VALUE strings.
   std::vector<std::string>& paramOption(const std::string& flag, const std::string& help);
   /// Parse, echo every option ("stage: --opt = value"), apply --threads via
@@ -74,6 +78,7 @@ class StageCli {
   bool quiet_ = false;
   StreamOptions stream_;
   std::vector<std::string> params_;
+  SmoothGrid grid_;
 };
 
 }  // namespace semloc

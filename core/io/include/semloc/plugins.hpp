@@ -78,6 +78,11 @@ class Classifier {
   virtual void load(const H5Group& group) = 0;
   /// Facts worth recording about the fit (chosen C, gamma, CV accuracy...).
   virtual Json fitInfo() const { return Json::object(); }
+  /// The parameter values the fit chose itself (svm: C and gamma_scale of its
+  /// grid search, and cv_folds 0), merged over the resolved parameters to fit
+  /// the same model on part of the data without searching again (the
+  /// out-of-fold predictions of calibration.hpp). Empty: nothing chosen.
+  virtual Json tunedParams() const { return Json::object(); }
 };
 
 using DetectorRegistry = Registry<Detector>;

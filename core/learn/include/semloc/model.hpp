@@ -11,12 +11,20 @@
 //   /train/labels          int32[N]   training labels (indices into /classes)
 //   /train/ids             string[N]  training frame ids; attribute sequence (string)
 //   /model                 group      classifier-specific (Classifier::save; see the plug-in's file)
+//   /calibration           group      (calibration.hpp) attributes raw_kind (string: the classifier's
+//                                     own score kind), temperature, fitted (0/1), fit_rows, nll, nll_at_1,
+//                                     folds (int: contiguous blocks of the out-of-fold predictions, 0 = none);
+//                                     with folds > 0: cv_labels int32[N] (the fold classifiers' labels),
+//                                     cv_scores float32[N, C] (their calibrated scores), cv_fold int32[N]
+//                                     (block of each training frame). Absent in models of older semlocs:
+//                                     their scores are then the classifier's own.
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "semloc/calibration.hpp"
 #include "semloc/params.hpp"
 #include "semloc/plugins.hpp"
 #include "semloc/schema.hpp"
@@ -36,7 +44,13 @@ struct ModelInfo {
   ClassList classes;
   std::vector<std::int32_t> train_labels;
   std::vector<std::string> train_ids;
+  /// temperature scaling of the scores, with the out-of-fold predictions of
+  /// the training walk it was fitted on (smoothing tunes itself on them)
+  std::optional<Calibration> calibration;
 };
+
+/// 1 for each of the C classes that occurs in the training labels.
+std::vector<std::uint8_t> trainedClasses(const ModelInfo& info);
 
 struct Model {
   ModelInfo info;
@@ -57,9 +71,18 @@ Params resolveClassifierParams(const std::string& classifier, const std::vector<
 /// Throws naming `path` if a frame is unlabeled.
 void requireLabels(const HistogramSet& h, const std::string& path);
 
-/// Fit on every frame of h (all must be labelled). prov is copied into the info.
+/// Fit on every frame of h (all must be labelled). prov is copied into the
+/// info. Then, with calibration_folds >= 2, the calibration: out-of-fold
+/// predictions over that many contiguous blocks of the frames (capped at the
+/// frame count) with the parameters the fit chose (Classifier::tunedParams),
+/// and the temperature fitted on them (calibration.hpp).
 Model trainModel(const HistogramSet& h, const std::string& histograms_path, const std::string& classifier,
-                 const Params& params, const Provenance& prov);
+                 const Params& params, const Provenance& prov, int calibration_folds = 5);
+
+/// The classifier's predictions, its scores calibrated with the model's
+/// temperature (kind "calibrated") when the model has a calibration, else
+/// its own. Labels are the classifier's.
+PredictionSet predictCalibrated(const Model& m, const Matrix& x);
 
 /// Throws naming both files unless h (its header: dim, classes, encoding,
 /// feature, detector) is what the model was trained on.

@@ -23,24 +23,40 @@
 #include <vector>
 
 #include "semloc/matrix.hpp"
+#include "semloc/model.hpp"
 
 namespace semloc {
 
 /// Row-stochastic C x C matrix (row-major, row = from, column = to) of the
-/// transitions of a labelled sequence: cell (i, j) = count of consecutive
-/// pairs (labels[t-1], labels[t]) = (i, j) plus `prior` (Dirichlet/Laplace
-/// smoothing), each row divided by its sum. A row with no mass (a class never
-/// left in the sequence while prior = 0) is uniform. A label < 0 (unlabelled)
-/// breaks the chain: no pair across it. Throws when n_classes < 1, prior < 0
-/// or not finite, or a label >= n_classes.
-std::vector<double> transitionMatrix(const std::vector<std::int32_t>& labels, int n_classes, double prior);
+/// transitions of a labelled sequence, by transition model:
+///  "directed"   cell (i, j) = count N_ij of consecutive pairs (labels[t-1],
+///               labels[t]) = (i, j) plus `prior` (Dirichlet/Laplace
+///               smoothing), each row divided by its sum. It assumes the
+///               test walk goes through the rooms the way the training walk
+///               did.
+///  "symmetric"  the same with N_ij + N_ji: a room change counts both ways,
+///               so a walk in the opposite direction is as likely.
+///  "stay"       stay versus move: A_ii = 1 - m, A_ij = m / (C - 1), where m
+///               = (moves + prior) / (pairs + 2 prior), the posterior mean of
+///               the chance of leaving the room at a frame under a
+///               Beta(prior, prior) prior (pairs = 0 and prior = 0: m = 1/2;
+///               C = 1: A = [1]). Which rooms follow which is not assumed.
+/// A row with no mass (directed/symmetric: a class never left while prior =
+/// 0) is uniform. A label < 0 (unlabelled, or held out) breaks the chain: no
+/// pair across it. Throws when n_classes < 1, prior < 0 or not finite, a
+/// label >= n_classes, or the model is not one of transitionModels().
+std::vector<double> transitionMatrix(const std::vector<std::int32_t>& labels, int n_classes, double prior,
+                                     const std::string& model = "directed");
+
+/// "stay", "symmetric", "directed".
+const std::vector<std::string>& transitionModels();
 
 /// Class frequencies of the labels >= 0 plus `prior`, divided by their sum
 /// (uniform when there is no mass). Same argument checks as transitionMatrix.
 std::vector<double> initialDistribution(const std::vector<std::int32_t>& labels, int n_classes, double prior);
 
-/// A classifier's C scores as a probability distribution: "probability" and
-/// "neighbour_fraction" are taken as they are, "votes" are divided by their
+/// A classifier's C scores as a probability distribution: "calibrated",
+/// "probability" and "neighbour_fraction" are taken as they are, "votes" are divided by their
 /// sum (all zero: uniform); then every value becomes max(value, floor) and the
 /// whole is renormalized, so no class is ever impossible (with floor = 0 an
 /// all-zero distribution becomes uniform). Throws on an unknown score_kind, a
@@ -51,6 +67,14 @@ struct SmoothOptions {
   double prior = 1.0;   // transitionMatrix / initialDistribution pseudo-count (recorded; the smoother gets them built)
   double floor = 0.01;  // emission floor of scoresToDistribution, in [0, 1/C)
   int window = 5;       // "window": frames in the majority vote (>= 1)
+  std::string transition = "stay";  // transitionMatrix model (recorded; the smoother gets the matrix built)
+  /// hmm: "posterior" (the emission is the calibrated class distribution
+  /// itself) or "likelihood" (divided by the initial distribution, i.e. the
+  /// training class frequencies, and renormalized: a scaled likelihood
+  /// p(x|c)/p(x), as hybrid HMM/classifier systems use (Bourlard & Morgan
+  /// 1994), so the prior is not counted twice and rare rooms are not drowned
+  /// by the corridor)
+  std::string emission = "posterior";
 };
 
 struct SmoothStep {
@@ -131,5 +155,58 @@ std::vector<std::size_t> frameOrder(const std::vector<std::optional<double>>& ti
 /// k = 0; none when gap <= 0 or a timestamp is missing). Use as reset_before.
 std::vector<bool> resetsAtGaps(const std::vector<std::optional<double>>& timestamps,
                                const std::vector<std::size_t>& order, double gap);
+
+/// The values smoothing chooses among by block cross-validation on the
+/// training walk (chooseSmoothing). A list of one value fixes it.
+struct SmoothGrid {
+  std::vector<std::string> emission{"posterior", "likelihood"};    // hmm
+  std::vector<std::string> transition{"stay", "symmetric"};        // hmm
+  std::vector<double> prior{0.01, 0.1, 1, 10, 100, 1000};         // hmm
+  std::vector<double> floor{0.001, 0.003, 0.01, 0.03};            // hmm; those >= 1/C are left out
+  std::vector<int> window{1, 3, 5, 7, 9, 13, 17};                  // window (1 = the raw labels)
+};
+
+/// A comma-separated list of values for one SmoothGrid entry ("1,10,100").
+/// Throws naming `option` on an empty list, an empty item, or an item that
+/// is not a plain number of the kind (transition: one of transitionModels();
+/// prior: finite >= 0; floor: finite in [0, 1); window: decimal integer >= 1).
+std::vector<std::string> parseTransitionList(const std::string& text, const std::string& option);
+std::vector<std::string> parseEmissionList(const std::string& text, const std::string& option);
+std::vector<double> parseNumberList(const std::string& text, const std::string& option, bool below_one);
+std::vector<int> parseWindowList(const std::string& text, const std::string& option);
+
+/// What smoothing runs with, and how it was chosen.
+struct SmoothChoice {
+  std::string method;               // hmm | window | none
+  SmoothOptions options;            // the chosen transition, prior, floor, window
+  std::vector<double> transition;   // C*C, from the whole training walk
+  std::vector<double> initial;      // C
+  bool tuned = false;               // chosen by CV among several candidates (else the grid had one)
+  /// {"folds", "metric": "balanced_accuracy", "frames", "raw": {accuracy,
+  ///  balanced_accuracy} (the out-of-fold labels themselves), "chosen":
+  ///  {transition, prior, floor | window, accuracy, balanced_accuracy},
+  ///  "grid": [{..., accuracy, balanced_accuracy}], "temperature"}; null when
+  ///  the model has no out-of-fold predictions (then nothing was evaluated).
+  Json cv;
+};
+
+/// Chooses the smoothing of `method` for a model: every candidate of the
+/// grid (hmm: emission x transition x prior x floor, floors >= 1/C left out; window:
+/// window; none: nothing) is run over the model's out-of-fold calibrated
+/// scores (ModelInfo::calibration), block by block: for block f the filter
+/// starts afresh at the block's first frame and its transitions and initial
+/// distribution come from the training labels outside block f (the chain
+/// broken there), so no candidate sees the labels it is scored on. The
+/// candidate with the highest pooled balanced accuracy over all training
+/// frames wins; ties: higher accuracy, then the earlier candidate in grid
+/// order (emission, transition, prior, floor, as listed). The transition and
+/// initial distribution then come from the whole training walk. A grid of one
+/// candidate per entry needs no out-of-fold predictions (it is still
+/// evaluated when they exist). Throws when several candidates need choosing
+/// and the model has no out-of-fold predictions, or no floor is below 1/C.
+SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& model, const SmoothGrid& grid);
+
+/// The OnlineSmoother a SmoothChoice describes (C classes).
+OnlineSmoother makeSmoother(const SmoothChoice& c, int n_classes);
 
 }  // namespace semloc

@@ -59,8 +59,10 @@ struct Localization {
 class Localizer {
  public:
   /// smooth: "none" (no smoothed answer), "hmm" or "window": the same
-  /// OnlineSmoother the smooth stage runs, fed frame after frame.
-  explicit Localizer(TrainedRun run, const std::string& smooth = "none", const SmoothOptions& so = {});
+  /// OnlineSmoother the smooth stage runs, chosen the same way from the same
+  /// grid (chooseSmoothing on the model's out-of-fold scores), fed frame
+  /// after frame.
+  explicit Localizer(TrainedRun run, const std::string& smooth = "none", const SmoothGrid& grid = {});
   ~Localizer();
   /// The next frame. Throws semloc::Error naming the file on a bad PCD; the
   /// smoother's state is then unchanged.
@@ -68,13 +70,20 @@ class Localizer {
   /// Restart the smoother (a new walk).
   void reset();
   const TrainedRun& run() const { return run_; }
+  /// What the smoother runs with (method "none" when there is none).
+  const SmoothChoice& smoothing() const { return choice_; }
 
  private:
   TrainedRun run_;
   std::unique_ptr<Detector> detector_;
   std::unique_ptr<Feature> feature_;
   std::unique_ptr<OnlineSmoother> smoother_;
+  SmoothChoice choice_;
 };
+
+/// ", transition stay, prior 10, floor 0.01 (chosen by 5-block CV: ...)" for
+/// a log line; "" for none.
+std::string smoothingChosen(const SmoothChoice& c);
 
 /// One JSON object per frame (the line localize prints): frame, class, name,
 /// label, score_kind, scores {code: value}, keypoints, descriptors, ms {read,

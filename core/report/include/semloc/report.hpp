@@ -12,6 +12,7 @@
 //   confusion_normalized [[number|null]] (row / support; null rows: no truth frames),
 //   provenance {predictions {path, xxh3_64}, stage, version, classifier, score_kind,
 //               sequence, params (the artifact's semloc_params), inputs (its semloc_inputs)},
+//   smoothing (null, or for smoothed predictions: smoothingSummary below),
 //   definitions {name: text}
 // Undefined values (see metrics.hpp) are null in JSON and "–" in Markdown.
 #include <string>
@@ -39,6 +40,13 @@ Report buildReport(const PredictionArtifact& p, const std::string& path,
                    const Json& predictions_record, const std::string& title, const Json& run);
 
 Json reportJson(const Report& r);
+/// For predictions written by smooth: {method, transition_model, prior, floor,
+/// window, temperature, tuned, cv_folds, cv_raw_accuracy,
+/// cv_raw_balanced_accuracy, cv_accuracy, cv_balanced_accuracy} (the cv_*
+/// from the block cross-validation on the training walk, when it ran) out of
+/// the report's provenance; null for any other stage. reportJson's
+/// "smoothing".
+Json smoothingSummary(const Json& provenance);
 std::string reportMarkdown(const Report& r);
 std::string confusionSvg(const Report& r);
 
