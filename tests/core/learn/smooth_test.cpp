@@ -2,10 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstring>
 #include <random>
 
 #include "semloc/error.hpp"
+#include "semloc/metrics.hpp"
 
 using namespace semloc;
 
@@ -381,4 +383,155 @@ TEST(Smooth, BadArgumentsThrow) {
   EXPECT_THROW(smoothSequence(p, {0, 1, 3}, "hmm", a, pi), Error);
   EXPECT_THROW(smoothSequence(p, {0, 1, 2}, "hmm", a, pi, {}, {true}), Error);
   EXPECT_NO_THROW(smoothSequence(p, {2, 0, 1}, "hmm", a, pi, {}, {false, true, false}));
+}
+
+// ------------------------------------------------ transition models, choosing by CV
+
+TEST(TransitionModels, SymmetricIsTheSameBothWaysAndStayIsStayVersusMove) {
+  const auto there = runs({{0, 5}, {1, 3}, {2, 4}, {0, 3}});  // 0 -> 1 -> 2 -> 0
+  auto back = there;
+  std::reverse(back.begin(), back.end());  // 0 -> 2 -> 1 -> 0
+  EXPECT_EQ(transitionMatrix(there, 3, 0.5, "symmetric"), transitionMatrix(back, 3, 0.5, "symmetric"));
+  EXPECT_NE(transitionMatrix(there, 3, 0.5, "directed"), transitionMatrix(back, 3, 0.5, "directed"));
+  EXPECT_EQ(transitionMatrix(there, 3, 0.5), transitionMatrix(there, 3, 0.5, "directed")) << "directed as before";
+  // stay: 14 pairs, 3 moves; Beta(2, 2): m = (3 + 2) / (14 + 4)
+  const auto a = transitionMatrix(there, 3, 2.0, "stay");
+  const double m = 5.0 / 18.0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_DOUBLE_EQ(a[i * 3 + j], i == j ? 1 - m : m / 2) << i << j;
+  EXPECT_EQ(transitionMatrix(back, 3, 2.0, "stay"), a);
+  // a held-out stretch (labels -1) breaks the chain: no pair across it
+  auto held = there;
+  for (int t = 4; t < 9; ++t) held[static_cast<std::size_t>(t)] = -1;  // hides the 0->1 and 1->2 moves
+  const auto b = transitionMatrix(held, 3, 0.0, "stay");
+  EXPECT_DOUBLE_EQ(b[0], 1 - 1.0 / 8.0) << "8 pairs left, one move (2 -> 0)";
+  EXPECT_THROW(transitionMatrix(there, 3, 1.0, "sideways"), Error);
+  EXPECT_EQ(transitionMatrix({}, 1, 0.0, "stay"), std::vector<double>{1.0});
+}
+
+TEST(TransitionModels, LikelihoodEmissionsDivideByTheClassFrequencies) {
+  const std::vector<double> a = {0.5, 0.5, 0.5, 0.5}, pi = {0.8, 0.2};
+  const float s[2] = {0.6f, 0.4f};
+  SmoothOptions post, like;
+  post.floor = like.floor = 0.0;
+  like.emission = "likelihood";
+  OnlineSmoother p("hmm", 2, a, pi, post), l("hmm", 2, a, pi, like);
+  p.step(s, 0, "calibrated");
+  l.step(s, 0, "calibrated");
+  // frame 1: prediction (0.5, 0.5); posterior (0.6, 0.4) -> 0; likelihood (0.6/0.8, 0.4/0.2) -> 1
+  EXPECT_EQ(p.step(s, 0, "calibrated").label, 0);
+  const SmoothStep st = l.step(s, 0, "calibrated");
+  EXPECT_EQ(st.label, 1);
+  EXPECT_NEAR(st.scores[1], 2.0 / 2.75, 1e-6);
+  like.emission = "odds";
+  EXPECT_THROW(OnlineSmoother("hmm", 2, a, pi, like), Error);
+}
+
+namespace {
+
+/// A model info with out-of-fold calibrated scores: a walk of 3 rooms, scores
+/// noisy towards the truth, raw labels their argmax, 4 blocks.
+ModelInfo infoWithCv(std::uint32_t seed) {
+  ModelInfo m;
+  m.classes.code = {"A", "B", "C"};
+  m.classes.name = m.classes.code;
+  m.train_labels = runs({{0, 9}, {1, 7}, {2, 8}, {0, 6}, {1, 5}, {2, 7}, {0, 6}, {1, 8}});
+  const std::size_t n = m.train_labels.size();
+  Calibration cal;
+  cal.folds = 4;
+  for (std::size_t i = 0; i < n; ++i) cal.cv_fold.push_back(static_cast<std::int32_t>(i * 4 / n));
+  std::mt19937 rng(seed);
+  std::vector<std::vector<float>> rows;
+  for (std::size_t i = 0; i < n; ++i) {
+    auto r = randomRow(rng, 3, "calibrated");
+    r[static_cast<std::size_t>(m.train_labels[i])] += 0.35f;
+    float sum = r[0] + r[1] + r[2];
+    for (auto& v : r) v /= sum;
+    rows.push_back(r);
+  }
+  cal.cv = predictions(rows, "calibrated");
+  m.train_ids.assign(n, "f");
+  m.calibration = cal;
+  return m;
+}
+
+}  // namespace
+
+TEST(ChooseSmoothing, EachBlockIsFilteredWithTheLabelsOutsideItAndTheBestCandidateWins) {
+  const ModelInfo info = infoWithCv(4);
+  const SmoothGrid grid;  // defaults
+  const SmoothChoice c = chooseSmoothing("hmm", info, grid);
+  ASSERT_TRUE(c.tuned);
+  const Json& rows = c.cv.at("grid");
+  ASSERT_EQ(rows.size(), 2u * 2u * 6u * 4u);
+  // recompute one candidate by hand: block f filtered afresh, its chain and class frequencies from outside f
+  SmoothOptions o;
+  o.emission = "likelihood";
+  o.transition = "symmetric";
+  o.prior = 1;
+  o.floor = 0.01;
+  const auto& cal = *info.calibration;
+  std::vector<std::int32_t> smoothed(info.train_labels.size());
+  for (int f = 0; f < 4; ++f) {
+    auto outside = info.train_labels;
+    for (std::size_t i = 0; i < outside.size(); ++i)
+      if (cal.cv_fold[i] == f) outside[i] = -1;
+    OnlineSmoother s("hmm", 3, transitionMatrix(outside, 3, 1, "symmetric"), initialDistribution(outside, 3, 1), o);
+    for (std::size_t i = 0; i < outside.size(); ++i)
+      if (cal.cv_fold[i] == f) smoothed[i] = s.step(cal.cv.scores.row(i), cal.cv.label[i], "calibrated").label;
+  }
+  const Metrics m = computeMetrics(info.train_labels, smoothed, 3);
+  bool found = false;
+  for (const auto& r : rows)
+    if (r.at("emission") == "likelihood" && r.at("transition") == "symmetric" && r.at("prior") == 1.0 &&
+        r.at("floor") == 0.01) {
+      found = true;
+      EXPECT_DOUBLE_EQ(r.at("balanced_accuracy").get<double>(), *m.balanced_accuracy);
+      EXPECT_DOUBLE_EQ(r.at("accuracy").get<double>(), m.accuracy);
+    }
+  EXPECT_TRUE(found);
+  // the winner: highest balanced accuracy, then accuracy, then grid order
+  std::size_t best = 0;
+  for (std::size_t k = 1; k < rows.size(); ++k) {
+    const double b = rows[k].at("balanced_accuracy"), bb = rows[best].at("balanced_accuracy");
+    if (b > bb || (b == bb && rows[k].at("accuracy").get<double>() > rows[best].at("accuracy").get<double>())) best = k;
+  }
+  EXPECT_EQ(c.cv.at("chosen"), rows[best]);
+  EXPECT_EQ(c.options.transition, rows[best].at("transition"));
+  EXPECT_EQ(c.options.emission, rows[best].at("emission"));
+  EXPECT_EQ(c.options.prior, rows[best].at("prior").get<double>());
+  EXPECT_EQ(c.transition, transitionMatrix(info.train_labels, 3, c.options.prior, c.options.transition))
+      << "the chosen chain is learnt from the whole training walk";
+  const Metrics raw = computeMetrics(info.train_labels, cal.cv.label, 3);
+  EXPECT_DOUBLE_EQ(c.cv.at("raw").at("balanced_accuracy").get<double>(), *raw.balanced_accuracy);
+  EXPECT_GT(c.cv.at("chosen").at("balanced_accuracy").get<double>(), *raw.balanced_accuracy)
+      << "on a walk of long visits the filter must help out of fold";
+  // the window: window 1 is the raw labels themselves
+  const SmoothChoice w = chooseSmoothing("window", info, grid);
+  EXPECT_EQ(w.cv.at("grid")[0].at("balanced_accuracy"), c.cv.at("raw").at("balanced_accuracy"));
+  EXPECT_GE(w.cv.at("chosen").at("balanced_accuracy").get<double>(), *raw.balanced_accuracy);
+}
+
+TEST(ChooseSmoothing, OneCandidateNeedsNoOutOfFoldScoresSeveralDo) {
+  ModelInfo info = infoWithCv(2);
+  info.calibration.reset();
+  EXPECT_THROW(chooseSmoothing("hmm", info, SmoothGrid{}), Error);
+  SmoothGrid one;
+  one.emission = {"posterior"};
+  one.transition = {"directed"};
+  one.prior = {0.5};
+  one.floor = {0.02};
+  const SmoothChoice c = chooseSmoothing("hmm", info, one);
+  EXPECT_FALSE(c.tuned);
+  EXPECT_TRUE(c.cv.is_null());
+  EXPECT_EQ(c.transition, transitionMatrix(info.train_labels, 3, 0.5, "directed"));
+  one.floor = {0.4};  // >= 1/3: nothing left
+  EXPECT_THROW(chooseSmoothing("hmm", infoWithCv(2), one), Error);
+  EXPECT_THROW(parseNumberList("1,,2", "--prior", false), Error);
+  EXPECT_THROW(parseNumberList("nan", "--prior", false), Error);
+  EXPECT_THROW(parseNumberList("0.5,1", "--floor", true), Error);
+  EXPECT_EQ(parseNumberList("0.5, 1e2", "--prior", false), (std::vector<double>{0.5, 100}));
+  EXPECT_THROW(parseWindowList("03", "--window"), Error);
+  EXPECT_EQ(parseWindowList("1,3", "--window"), (std::vector<int>{1, 3}));
+  EXPECT_THROW(parseTransitionList("stay,up", "--transition"), Error);
 }
