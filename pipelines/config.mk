@@ -21,7 +21,8 @@
 ##   DESCRIBE_OPTS, DESCRIBE_OPTS_<feat>  e.g. "--param radius=0.05 --normal-param normal_smoothing=5"
 ##   CLUSTER_OPTS      e.g. "--max-iterations 50 --max-samples 50000"
 ##   TRAIN_OPTS, TRAIN_OPTS_<cls>   e.g. TRAIN_OPTS_knn="--param k=5"
-##   SMOOTH_OPTS       e.g. "--prior 0.5 --floor 0.02 --window 7" (smooth and localize)
+##   SMOOTH_OPTS       e.g. "--transition stay --prior 1,10 --window 3,5" (smooth and localize;
+##                     comma lists are the candidates block CV on the training walk chooses among)
 ##   DEMO_OPTS         options of tools' synth for the demo building
 ##
 ##   Grid (make -f Makefile.pipeline grid):
