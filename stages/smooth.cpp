@@ -138,18 +138,20 @@ int main(int argc, char** argv) {
     s.prov = semloc::Provenance{};
     s.prov.stage = "smooth";
     s.prov.params = {{"method", method},
-                     {"emission", o.emission},
-                     {"transition_model", o.transition},
-                     {"prior", o.prior},
-                     {"floor", o.floor},
-                     {"window", o.window},
                      {"temperature", info.calibration ? semloc::Json(info.calibration->temperature) : semloc::Json()},
                      {"score_kind", p.predictions.score_kind},
                      {"tuned", choice.tuned},
                      {"cv", choice.cv},
-                     {"reset_gap", reset_gap},
-                     {"transition", rows},
-                     {"initial", choice.initial}};
+                     {"reset_gap", reset_gap}};
+    if (method == "hmm") {  // what the filter ran with (the window vote uses none of it)
+      s.prov.params["emission"] = o.emission;
+      s.prov.params["transition_model"] = o.transition;
+      s.prov.params["prior"] = o.prior;
+      s.prov.params["floor"] = o.floor;
+      s.prov.params["transition"] = rows;
+      s.prov.params["initial"] = choice.initial;
+    }
+    if (method == "window") s.prov.params["window"] = o.window;
     s.prov.inputs = semloc::Json::array({semloc::inputRecord(predictions), semloc::inputRecord(model_path)});
     if (!manifest_path.empty()) s.prov.inputs.push_back(semloc::inputRecord(manifest_path));
 

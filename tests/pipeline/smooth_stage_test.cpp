@@ -243,6 +243,8 @@ TEST_F(SmoothStage, VotesWindowAndNone) {
   EXPECT_EQ(w.predictions.label, lib.label);
   EXPECT_EQ(w.predictions.scores.data, lib.scores.data);
   EXPECT_EQ(w.prov.params.at("window"), 3);
+  EXPECT_FALSE(w.prov.params.contains("prior")) << "the window vote records only what it used";
+  EXPECT_TRUE(w.prov.params.at("cv").at("chosen").contains("window"));
 
   r = run(smooth(d / "pred.h5", "--method none", d / "n.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
