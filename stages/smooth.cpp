@@ -127,7 +127,8 @@ int main(int argc, char** argv) {
     static_cast<semloc::SequenceHeader&>(s) = static_cast<const semloc::SequenceHeader&>(p);
     s.classifier = p.classifier;
     try {
-      s.predictions = semloc::smoothSequence(p.predictions, order, method, choice.transition, choice.initial, o, resets);
+      s.predictions =
+          semloc::smoothSequence(p.predictions, order, choice.filterMethod(), choice.transition, choice.initial, o, resets);
     } catch (const semloc::Error& e) {
       semloc::fail(predictions, e.what());
     }
@@ -141,6 +142,7 @@ int main(int argc, char** argv) {
                      {"temperature", info.calibration ? semloc::Json(info.calibration->temperature) : semloc::Json()},
                      {"score_kind", p.predictions.score_kind},
                      {"tuned", choice.tuned},
+                     {"passthrough", choice.passthrough},
                      {"cv", choice.cv},
                      {"reset_gap", reset_gap}};
     if (method == "hmm") {  // what the filter ran with (the window vote uses none of it)
@@ -171,6 +173,7 @@ int main(int argc, char** argv) {
                          : method == "hmm"  ? " (emission " + o.emission + ", transition " + o.transition + ", prior " + fmt(o.prior) + ", floor " +
                                                  fmt(o.floor) + ")"
                                             : "";
+    if (choice.passthrough) chosen = " (no filter beat the raw labels out of fold: passed through; best filter" + chosen.substr(1);
     cli.report("method " + method + chosen + " over " + std::to_string(n) + " frames" +
                (resets.empty() ? "" : ", " + std::to_string(restarts) + " restart(s) at time gaps"));
     if (!choice.cv.is_null())

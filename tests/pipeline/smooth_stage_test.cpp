@@ -148,7 +148,7 @@ class SmoothStage : public ::testing::Test {
                                 const std::vector<bool>& resets = {}, const std::string& model = "model.h5") const {
     const auto info = semloc::readModel(d / model).info;
     const auto c = semloc::chooseSmoothing(method, info, grid);
-    return semloc::smoothSequence(p, order, method, c.transition, c.initial, c.options, resets);
+    return semloc::smoothSequence(p, order, c.filterMethod(), c.transition, c.initial, c.options, resets);
   }
   TempDir d{"smooth"};
   semloc::Model model_;
@@ -159,7 +159,9 @@ class SmoothStage : public ::testing::Test {
 
 TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   const std::string out = d / "s.h5";
-  auto r = run(smooth(d / "pred.h5", "--method hmm --prior 0.5 --floor 0.02", out));
+  // one candidate: applied as given (a choice among several would pass the raw labels through here: the
+  // fixture's 3-nn is right on every out-of-fold training frame, see VotesWindowAndNone)
+  auto r = run(smooth(d / "pred.h5", "--method hmm --emission likelihood --transition symmetric --prior 0.5 --floor 0.02", out));
   ASSERT_EQ(r.exit_code, 0) << r.output;
   const auto s = semloc::readPredictions(out);
   EXPECT_EQ(s.predictions.score_kind, "hmm_filtered");
@@ -169,6 +171,8 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.sequence, "test");
   EXPECT_EQ(s.classifier, "knn");
   semloc::SmoothGrid grid;
+  grid.emission = {"likelihood"};
+  grid.transition = {"symmetric"};
   grid.prior = {0.5};
   grid.floor = {0.02};
   const auto lib = library(pred_.predictions, "hmm", grid, identity(40));
@@ -182,12 +186,15 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.prov.params.at("floor"), 0.02);
   const auto info = semloc::readModel(d / "model.h5").info;
   const auto chosen = semloc::chooseSmoothing("hmm", info, grid);
-  EXPECT_TRUE(chosen.tuned) << "2 emissions x 2 transition models to choose from";
+  EXPECT_FALSE(chosen.tuned);
+  EXPECT_FALSE(chosen.passthrough);
+  EXPECT_EQ(s.prov.params.at("passthrough"), false);
+  EXPECT_EQ(s.prov.params.at("tuned"), false);
   EXPECT_EQ(s.prov.params.at("transition_model"), chosen.options.transition);
   EXPECT_EQ(s.prov.params.at("emission"), chosen.options.emission);
   EXPECT_EQ(s.prov.params.at("temperature"), info.calibration->temperature);
   EXPECT_EQ(s.prov.params.at("cv"), chosen.cv);
-  EXPECT_EQ(s.prov.params.at("cv").at("grid").size(), 4u);
+  EXPECT_EQ(s.prov.params.at("cv").at("grid").size(), 1u) << "still evaluated out of fold";
   const auto a = semloc::transitionMatrix(info.train_labels, 3, 0.5, chosen.options.transition);
   ASSERT_EQ(s.prov.params.at("transition").size(), 3u);
   for (std::size_t i = 0; i < 3; ++i)
@@ -198,7 +205,7 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.prov.inputs.at(1).at("path"), d / "model.h5");
   // report lines
   EXPECT_NE(r.output.find("smooth: method hmm"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("chosen by 5-block cross-validation on the 30 training frames"), std::string::npos)
+  EXPECT_NE(r.output.find("evaluated by 5-block cross-validation on the 30 training frames"), std::string::npos)
       << r.output;
   EXPECT_NE(r.output.find("changed the label of "), std::string::npos) << r.output;
   EXPECT_NE(r.output.find(" -> "), std::string::npos) << r.output;
@@ -232,6 +239,15 @@ TEST_F(SmoothStage, VotesWindowAndNone) {
   EXPECT_EQ(vh.predictions.label, library(votes.predictions, "hmm", fixed, identity(30), {}, "plain-model.h5").label);
   EXPECT_TRUE(vh.prov.params.at("cv").is_null()) << "nothing evaluated without out-of-fold scores";
   EXPECT_EQ(vh.prov.params.at("tuned"), false);
+
+  // the default grid on a model whose out-of-fold labels are all right: no filter beats them, they pass through
+  r = run(smooth(d / "pred.h5", "--method hmm", d / "pass.h5"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const auto pass = semloc::readPredictions(d / "pass.h5");
+  EXPECT_EQ(pass.prov.params.at("passthrough"), true);
+  EXPECT_EQ(pass.predictions.label, pred_.predictions.label);
+  EXPECT_EQ(pass.predictions.scores.data, pred_.predictions.scores.data);
+  EXPECT_NE(r.output.find("passed through"), std::string::npos) << r.output;
 
   r = run(smooth(d / "pred.h5", "--method window --window 3", d / "w.h5"));
   ASSERT_EQ(r.exit_code, 0) << r.output;
@@ -295,10 +311,16 @@ TEST_F(SmoothStage, ManifestTimestampsOrderAndReset) {
   const auto resets = semloc::resetsAtGaps(ts, order, 10.0);
   ASSERT_TRUE(resets[20]);
   for (const std::string method : {"hmm", "window"}) {
-    // window 3: the grid's choice here may be 1, which no order changes
-    const std::string w = method == "window" ? " --window 3" : "";
+    // one candidate each: the grid's choice here passes the raw labels through (window 1), which no order changes
+    const std::string w = method == "window" ? " --window 3" : " --emission posterior --transition stay --prior 1 --floor 0.01";
     semloc::SmoothGrid grid;
     if (method == "window") grid.window = {3};
+    if (method == "hmm") {
+      grid.emission = {"posterior"};
+      grid.transition = {"stay"};
+      grid.prior = {1};
+      grid.floor = {0.01};
+    }
     auto r = run(smooth(d / "pred.h5", "--method " + method + w + " --manifest " + (d / "m.json") + " --reset-gap 10",
                         d / "o.h5"));
     ASSERT_EQ(r.exit_code, 0) << r.output;

@@ -475,7 +475,13 @@ SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, c
                     (c.balanced == cands[best].balanced && c.accuracy > cands[best].accuracy)))
         best = k;
     }
-    cv["chosen"] = rows[best];
+    // hmm: the raw labels are a candidate too (window has them as window 1):
+    // a filter no better out of fold than no filter is not used
+    out.passthrough = method == "hmm" && cands.size() > 1 &&
+                      !(cands[best].balanced > bal || (cands[best].balanced == bal && cands[best].accuracy > acc));
+    cv["passthrough"] = out.passthrough;
+    cv["best_filter"] = rows[best];
+    cv["chosen"] = out.passthrough ? Json{{"raw", true}, {"accuracy", acc}, {"balanced_accuracy", bal}} : rows[best];
     cv["grid"] = rows;
     out.cv = cv;
   } else if (cands.size() > 1) {
@@ -492,7 +498,7 @@ SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, c
 }
 
 OnlineSmoother makeSmoother(const SmoothChoice& c, int n_classes) {
-  return OnlineSmoother(c.method, n_classes, c.transition, c.initial, c.options);
+  return OnlineSmoother(c.filterMethod(), n_classes, c.transition, c.initial, c.options);
 }
 
 }  // namespace semloc

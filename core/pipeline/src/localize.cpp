@@ -209,6 +209,7 @@ std::string smoothingChosen(const SmoothChoice& c) {
   else
     std::snprintf(b, sizeof b, " (window %d", c.options.window);
   std::string s = b;
+  if (c.passthrough) s = " (passed through: no filter beat the raw labels out of fold; best filter" + s.substr(2);
   if (!c.cv.is_null()) {
     std::snprintf(b, sizeof b, "; %s by %d-block CV: balanced accuracy %.4f out of fold -> %.4f smoothed",
                   c.tuned ? "chosen" : "evaluated", c.cv["folds"].get<int>(),

@@ -121,7 +121,8 @@ Json smoothingSummary(const Json& provenance) {
     return nullptr;
   const Json& p = provenance.at("params");
   Json s = Json::object();
-  for (const char* k : {"method", "emission", "transition_model", "prior", "floor", "window", "temperature", "tuned"})
+  for (const char* k :
+       {"method", "emission", "transition_model", "prior", "floor", "window", "temperature", "tuned", "passthrough"})
     if (p.contains(k)) s[k] = p.at(k);
   if (p.contains("cv") && p.at("cv").is_object()) {
     const Json& cv = p.at("cv");
@@ -213,6 +214,7 @@ std::string reportMarkdown(const Report& r) {
       s += ", " + sm.value("emission", std::string()) + " emissions, transition " + sm.value("transition_model", std::string()) + ", prior " + g("prior") + ", floor " +
            g("floor") + " over calibrated scores (temperature " + g("temperature") + ")";
     if (method == "window") s += ", window " + g("window");
+    if (sm.value("passthrough", false)) s += " — not applied: no filter beat the unsmoothed labels out of fold";
     if (sm.contains("cv_folds"))
       s += std::string("; ") + (sm.value("tuned", false) ? "chosen" : "evaluated") + " by " + g("cv_folds") +
            "-block cross-validation on the training walk: balanced accuracy " + num("cv_raw_balanced_accuracy") +

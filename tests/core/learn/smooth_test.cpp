@@ -535,3 +535,29 @@ TEST(ChooseSmoothing, OneCandidateNeedsNoOutOfFoldScoresSeveralDo) {
   EXPECT_EQ(parseWindowList("1,3", "--window"), (std::vector<int>{1, 3}));
   EXPECT_THROW(parseTransitionList("stay,up", "--transition"), Error);
 }
+
+TEST(ChooseSmoothing, AFilterNoBetterThanTheRawLabelsOutOfFoldIsNotApplied) {
+  ModelInfo info = infoWithCv(4);
+  info.calibration->cv.label = info.train_labels;  // raw out-of-fold labels already perfect
+  const SmoothChoice c = chooseSmoothing("hmm", info, SmoothGrid{});
+  EXPECT_TRUE(c.passthrough);
+  EXPECT_EQ(c.filterMethod(), "none");
+  EXPECT_EQ(c.cv.at("chosen").at("raw"), true);
+  EXPECT_EQ(c.cv.at("chosen").at("balanced_accuracy"), 1.0);
+  EXPECT_TRUE(c.cv.at("best_filter").contains("emission"));
+  // the smoother then passes the raw labels and scores through
+  OnlineSmoother s = makeSmoother(c, 3);
+  const float scores[3] = {0.2f, 0.5f, 0.3f};
+  const SmoothStep st = s.step(scores, 2, "calibrated");
+  EXPECT_EQ(st.label, 2);
+  EXPECT_EQ(st.scores[1], 0.5f);
+  // one candidate fixed by hand is applied as given
+  SmoothGrid one;
+  one.emission = {"posterior"};
+  one.transition = {"stay"};
+  one.prior = {1};
+  one.floor = {0.01};
+  EXPECT_FALSE(chooseSmoothing("hmm", info, one).passthrough);
+  // the window has the raw labels as window 1
+  EXPECT_EQ(chooseSmoothing("window", info, SmoothGrid{}).options.window, 1);
+}

@@ -182,9 +182,17 @@ struct SmoothChoice {
   std::vector<double> transition;   // C*C, from the whole training walk
   std::vector<double> initial;      // C
   bool tuned = false;               // chosen by CV among several candidates (else the grid had one)
+  /// hmm, tuned: no candidate beat the raw labels out of fold (balanced
+  /// accuracy, then accuracy), so the raw labels and scores pass through
+  /// (OnlineSmoother "none"); `options` still name the best filter
+  bool passthrough = false;
+  /// What the OnlineSmoother runs: "none" when passthrough, else method.
+  std::string filterMethod() const { return passthrough ? "none" : method; }
   /// {"folds", "metric": "balanced_accuracy", "frames", "raw": {accuracy,
   ///  balanced_accuracy} (the out-of-fold labels themselves), "chosen":
-  ///  {transition, prior, floor | window, accuracy, balanced_accuracy},
+  ///  {emission, transition, prior, floor | window, accuracy,
+  ///  balanced_accuracy} or, when passthrough, {raw: true, accuracy,
+  ///  balanced_accuracy}, "best_filter" (the best candidate), "passthrough",
   ///  "grid": [{..., accuracy, balanced_accuracy}], "temperature"}; null when
   ///  the model has no out-of-fold predictions (then nothing was evaluated).
   Json cv;
@@ -199,7 +207,10 @@ struct SmoothChoice {
 /// broken there), so no candidate sees the labels it is scored on. The
 /// candidate with the highest pooled balanced accuracy over all training
 /// frames wins; ties: higher accuracy, then the earlier candidate in grid
-/// order (emission, transition, prior, floor, as listed). The transition and
+/// order (emission, transition, prior, floor, as listed). For hmm the raw
+/// labels compete too: when several candidates were scored and none beats the
+/// out-of-fold raw labels (balanced accuracy, then accuracy), the choice is to
+/// pass them through (passthrough). The transition and
 /// initial distribution then come from the whole training walk. A grid of one
 /// candidate per entry needs no out-of-fold predictions (it is still
 /// evaluated when they exist). Throws when several candidates need choosing
