@@ -36,7 +36,8 @@ int main(int argc, char** argv) {
     std::cerr << "localize: model " << model << " (" << r.model.info.classifier << ", "
               << (r.global ? r.feature : r.detector + " + " + r.feature + ", K = " + std::to_string(r.dictionary->k) +
                                              ", dictionary " + r.dictionary_path)
-              << "), smoothing " << smooth << smoothingChosen(loc.smoothing()) << "\n";
+              << "), smoothing " << smooth << describeOptions(loc.smoothing())
+              << (loc.smoothing().cv.is_null() ? "" : "; " + describeCv(loc.smoothing())) << "\n";
     std::size_t done = 0, failed = 0;
     double total_ms = 0;
     auto one = [&](const std::string& path) {

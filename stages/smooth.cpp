@@ -21,12 +21,6 @@ std::string classCodes(const semloc::ClassList& c) {
   return "(" + s + ")";
 }
 
-std::string fmt(double v) {
-  char b[32];
-  std::snprintf(b, sizeof b, "%.4g", v);
-  return b;
-}
-
 std::string fraction(std::size_t num, std::size_t den) {
   char b[32];
   std::snprintf(b, sizeof b, "%.4f", den ? static_cast<double>(num) / static_cast<double>(den) : 0.0);
@@ -73,9 +67,6 @@ int main(int argc, char** argv) {
     if (p.classes.code != info.classes.code)
       semloc::fail(predictions, "class list " + classCodes(p.classes) + " differs from the model's " +
                                     classCodes(info.classes) + " (model " + model_path + ")");
-    if (info.train_labels.size() < 2)
-      semloc::fail(model_path, "the model has " + std::to_string(info.train_labels.size()) +
-                                   " training frame(s); smoothing needs at least 2 to learn transitions");
     const int C = static_cast<int>(info.classes.size());
     if (reset_gap > 0 && manifest_path.empty())
       throw semloc::Error("--reset-gap needs --manifest (the frames' timestamps)");
@@ -139,7 +130,7 @@ int main(int argc, char** argv) {
     s.prov = semloc::Provenance{};
     s.prov.stage = "smooth";
     s.prov.params = {{"method", method},
-                     {"temperature", info.calibration ? semloc::Json(info.calibration->temperature) : semloc::Json()},
+                     {"temperature", info.calibration ? semloc::Json(info.calibration->fit.temperature) : semloc::Json()},
                      {"score_kind", p.predictions.score_kind},
                      {"tuned", choice.tuned},
                      {"passthrough", choice.passthrough},
@@ -169,19 +160,9 @@ int main(int argc, char** argv) {
     std::size_t restarts = 0;
     for (bool r : resets) restarts += r;
     semloc::writePredictions(out, s);
-    std::string chosen = method == "window" ? " (window " + std::to_string(o.window) + ")"
-                         : method == "hmm"  ? " (emission " + o.emission + ", transition " + o.transition + ", prior " + fmt(o.prior) + ", floor " +
-                                                 fmt(o.floor) + ")"
-                                            : "";
-    if (choice.passthrough) chosen = " (no filter beat the raw labels out of fold: passed through; best filter" + chosen.substr(1);
-    cli.report("method " + method + chosen + " over " + std::to_string(n) + " frames" +
+    cli.report("method " + method + semloc::describeOptions(choice) + " over " + std::to_string(n) + " frames" +
                (resets.empty() ? "" : ", " + std::to_string(restarts) + " restart(s) at time gaps"));
-    if (!choice.cv.is_null())
-      cli.report(std::string(choice.tuned ? "chosen" : "evaluated") + " by " + choice.cv["folds"].dump() +
-                 "-block cross-validation on the " + choice.cv["frames"].dump() +
-                 " training frames: balanced accuracy " + fmt(choice.cv["raw"]["balanced_accuracy"].get<double>()) +
-                 " out of fold -> " + fmt(choice.cv["chosen"]["balanced_accuracy"].get<double>()) + " smoothed (" +
-                 std::to_string(choice.cv["grid"].size()) + " candidates)");
+    if (!choice.cv.is_null()) cli.report(semloc::describeCv(choice));
     cli.report("changed the label of " + std::to_string(changed) + " of " + std::to_string(n) + " frames");
     if (labelled)
       cli.report("accuracy " + fraction(before, labelled) + " -> " + fraction(after, labelled) + " on " +

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
                std::to_string(h.histograms.cols) + ": " + model.info.fit_info.dump());
     if (const auto& cal = model.info.calibration; cal && cal->folds > 0)
       cli.report("calibration: " + std::to_string(cal->folds) + " contiguous blocks, temperature " +
-                 std::to_string(cal->temperature) + " on " + cal->raw_kind + " scores (" +
+                 std::to_string(cal->fit.temperature) + " on " + cal->raw_kind + " scores (" +
                  std::to_string(cal->fit.rows) + " out-of-fold frames of classes their fold had seen; mean NLL " +
                  std::to_string(cal->fit.nll_at_1) + " at T = 1 -> " + std::to_string(cal->fit.nll) + ")");
     cli.report("wrote " + out);

@@ -192,7 +192,7 @@ TEST_F(SmoothStage, HmmMatchesTheLibraryAndScoreReadsIt) {
   EXPECT_EQ(s.prov.params.at("tuned"), false);
   EXPECT_EQ(s.prov.params.at("transition_model"), chosen.options.transition);
   EXPECT_EQ(s.prov.params.at("emission"), chosen.options.emission);
-  EXPECT_EQ(s.prov.params.at("temperature"), info.calibration->temperature);
+  EXPECT_EQ(s.prov.params.at("temperature"), info.calibration->fit.temperature);
   EXPECT_EQ(s.prov.params.at("cv"), chosen.cv);
   EXPECT_EQ(s.prov.params.at("cv").at("grid").size(), 1u) << "still evaluated out of fold";
   const auto a = semloc::transitionMatrix(info.train_labels, 3, 0.5, chosen.options.transition);

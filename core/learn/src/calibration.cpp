@@ -72,7 +72,6 @@ OutOfFold outOfFold(const Matrix& x, const std::vector<std::int32_t>& y, int n_c
     throw Error("out-of-fold: " + std::to_string(x.rows) + " rows but " + std::to_string(y.size()) + " labels");
   const std::size_t n = x.rows, C = static_cast<std::size_t>(n_classes);
   OutOfFold o;
-  o.folds = folds;
   o.fold = blockFolds(n, folds);  // throws on folds < 2 or > n
   o.raw.label.assign(n, -1);
   o.raw.scores.rows = n;
@@ -80,10 +79,8 @@ OutOfFold outOfFold(const Matrix& x, const std::vector<std::int32_t>& y, int n_c
   o.raw.scores.data.assign(n * C, 0.0f);
   o.present.assign(n * C, 0);
   const auto& info = ClassifierRegistry::instance().get(classifier);
-  std::vector<std::size_t> single_class_folds;
   for (int f = 0; f < folds; ++f) {
-    std::vector<std::size_t> tr, te;
-    for (std::size_t i = 0; i < n; ++i) (o.fold[i] == f ? te : tr).push_back(i);
+    const auto [tr, te] = foldRows(o.fold, f);
     std::vector<std::uint8_t> seen(C, 0);
     for (auto i : tr) seen[static_cast<std::size_t>(y[i])] = 1;
     for (auto i : te) std::copy(seen.begin(), seen.end(), o.present.begin() + static_cast<std::ptrdiff_t>(i * C));
@@ -94,18 +91,12 @@ OutOfFold outOfFold(const Matrix& x, const std::vector<std::int32_t>& y, int n_c
         o.raw.label[i] = y[tr.front()];
         o.raw.scores.data[i * C + static_cast<std::size_t>(y[tr.front()])] = 1.0f;
       }
-      single_class_folds.push_back(static_cast<std::size_t>(f));
       continue;
     }
     auto model = info.make(params);
     PredictionSet p;
     try {
-      model->fit(selectRows(x, tr), [&] {
-        std::vector<std::int32_t> yt;
-        yt.reserve(tr.size());
-        for (auto i : tr) yt.push_back(y[i]);
-        return yt;
-      }(), n_classes);
+      fitOnRows(*model, x, y, n_classes, tr);
       p = model->predict(selectRows(x, te));
     } catch (const Error& e) {
       throw Error("out-of-fold block " + std::to_string(f) + " of " + std::to_string(folds) + ": " + e.what());
@@ -205,7 +196,6 @@ Calibration fitCalibration(const Matrix& x, const std::vector<std::int32_t>& y, 
   const OutOfFold o = outOfFold(x, y, n_classes, classifier, tuned_params, folds);
   cal.raw_kind = o.raw.score_kind;
   cal.fit = fitTemperature(o.raw.scores, o.raw.score_kind, y, o.present);
-  cal.temperature = cal.fit.temperature;
   cal.folds = folds;
   cal.cv_fold.assign(o.fold.begin(), o.fold.end());
   cal.cv.label = o.raw.label;
@@ -214,7 +204,7 @@ Calibration fitCalibration(const Matrix& x, const std::vector<std::int32_t>& y, 
   cal.cv.scores.cols = C;
   cal.cv.scores.data.resize(n * C);
   for (std::size_t i = 0; i < n; ++i) {
-    const auto p = calibrate(o.raw.scores.row(i), n_classes, o.raw.score_kind, cal.temperature,
+    const auto p = calibrate(o.raw.scores.row(i), n_classes, o.raw.score_kind, cal.fit.temperature,
                              o.present.data() + i * C);
     std::copy(p.begin(), p.end(), cal.cv.scores.row(i));
   }

@@ -39,7 +39,7 @@ void writeModel(const std::string& path, const ModelInfo& m, const Classifier& c
     const auto& cal = *m.calibration;
     auto k = root.group("calibration");
     k.attr("raw_kind", cal.raw_kind);
-    k.attr("temperature", cal.temperature);
+    k.attr("temperature", cal.fit.temperature);
     k.attr("fitted", static_cast<std::int64_t>(cal.fit.fitted));
     k.attr("fit_rows", static_cast<std::int64_t>(cal.fit.rows));
     k.attr("nll", cal.fit.nll);
@@ -91,10 +91,9 @@ Model readModel(const std::string& path) {
     auto k = root.openGroup("calibration");
     Calibration cal;
     cal.raw_kind = k.attrString("raw_kind");
-    cal.temperature = k.attrDouble("temperature");
-    if (!(cal.temperature > 0) || !std::isfinite(cal.temperature))
-      k.fail("", "temperature " + std::to_string(cal.temperature) + " is not a positive number");
-    cal.fit.temperature = cal.temperature;
+    cal.fit.temperature = k.attrDouble("temperature");
+    if (!(cal.fit.temperature > 0) || !std::isfinite(cal.fit.temperature))
+      k.fail("", "temperature " + std::to_string(cal.fit.temperature) + " is not a positive number");
     cal.fit.fitted = k.attrInt("fitted") != 0;
     cal.fit.rows = static_cast<std::size_t>(std::max<std::int64_t>(0, k.attrInt("fit_rows")));
     cal.fit.nll = k.attrDouble("nll");
@@ -220,7 +219,7 @@ std::vector<std::uint8_t> trainedClasses(const ModelInfo& info) {
 PredictionSet predictCalibrated(const Model& m, const Matrix& x) {
   PredictionSet p = m.classifier->predict(x);
   if (!m.info.calibration) return p;
-  return calibrateSet(p, m.info.calibration->temperature, trainedClasses(m.info));
+  return calibrateSet(p, m.info.calibration->fit.temperature, trainedClasses(m.info));
 }
 
 void checkHistogramsAgainstModel(const Model& model, const std::string& model_path, const HistogramSet& h,

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <numeric>
 
@@ -414,6 +415,9 @@ SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, c
     throw Error("unknown smoothing method '" + method + "' (known: hmm, window, none)");
   const int C = static_cast<int>(info.classes.size());
   if (C < 1) throw Error("smoothing: the model has no classes");
+  if (info.train_labels.size() < 2)
+    throw Error("the model has " + std::to_string(info.train_labels.size()) +
+                " training frame(s); smoothing needs at least 2 to learn transitions");
   std::vector<Candidate> cands;
   if (method == "hmm") {
     std::vector<double> floors;
@@ -454,7 +458,7 @@ SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, c
     cv["folds"] = cal->folds;
     cv["metric"] = "balanced_accuracy";
     cv["frames"] = truth.size();
-    cv["temperature"] = cal->temperature;
+    cv["temperature"] = cal->fit.temperature;
     double acc = 0.0, bal = 0.0;
     score(truth, cal->cv.label, C, acc, bal);
     cv["raw"] = {{"accuracy", acc}, {"balanced_accuracy", bal}};
@@ -487,8 +491,8 @@ SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, c
   } else if (cands.size() > 1) {
     throw Error("smoothing " + method + ": " + std::to_string(cands.size()) +
                 " candidates to choose among, but the model has no out-of-fold predictions (trained by an older "
-                "semloc, or with --calibration-folds 0): retrain it, or give one value each of --transition, "
-                "--prior and --floor (hmm) or --window (window)");
+                "semloc, or with --calibration-folds 0): retrain it, or give one value each of --emission, "
+                "--transition, --prior and --floor (hmm) or --window (window)");
   }
   out.options = cands[best].o;
   out.tuned = cands.size() > 1;
@@ -499,6 +503,34 @@ SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, c
 
 OnlineSmoother makeSmoother(const SmoothChoice& c, int n_classes) {
   return OnlineSmoother(c.filterMethod(), n_classes, c.transition, c.initial, c.options);
+}
+
+namespace {
+std::string g4(double v) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.4g", v);
+  return b;
+}
+}  // namespace
+
+std::string describeOptions(const SmoothChoice& c) {
+  const auto& o = c.options;
+  const std::string what = c.method == "window" ? "window " + std::to_string(o.window)
+                           : c.method == "hmm"  ? "emission " + o.emission + ", transition " + o.transition +
+                                                     ", prior " + g4(o.prior) + ", floor " + g4(o.floor)
+                                                : "";
+  if (what.empty()) return "";
+  return c.passthrough ? " (no filter beat the raw labels out of fold: passed through; best filter " + what + ")"
+                       : " (" + what + ")";
+}
+
+std::string describeCv(const SmoothChoice& c) {
+  if (c.cv.is_null()) return "";
+  return std::string(c.tuned ? "chosen" : "evaluated") + " by " + c.cv["folds"].dump() +
+         "-block cross-validation on the " + c.cv["frames"].dump() + " training frames: balanced accuracy " +
+         g4(c.cv["raw"]["balanced_accuracy"].get<double>()) + " out of fold -> " +
+         g4(c.cv["chosen"]["balanced_accuracy"].get<double>()) + " smoothed (" + std::to_string(c.cv["grid"].size()) +
+         " candidates)";
 }
 
 }  // namespace semloc

@@ -83,6 +83,20 @@ Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows) {
   return out;
 }
 
+FoldRows foldRows(const std::vector<int>& fold, int f) {
+  FoldRows r;
+  for (std::size_t i = 0; i < fold.size(); ++i) (fold[i] == f ? r.test : r.train).push_back(i);
+  return r;
+}
+
+void fitOnRows(Classifier& c, const Matrix& x, const std::vector<std::int32_t>& y, int n_classes,
+               const std::vector<std::size_t>& rows) {
+  std::vector<std::int32_t> yr;
+  yr.reserve(rows.size());
+  for (auto i : rows) yr.push_back(y[i]);
+  c.fit(selectRows(x, rows), yr, n_classes);
+}
+
 ValidationResult crossValidate(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes,
                                const std::string& classifier, const Params& params, int folds,
                                const std::string& split, std::uint64_t seed) {
@@ -99,20 +113,16 @@ ValidationResult crossValidate(const Matrix& x, const std::vector<std::int32_t>&
   r.seed = seed;
   std::vector<std::int32_t> pooled(y.size(), -1);
   for (int f = 0; f < folds; ++f) {
-    std::vector<std::size_t> train, test;
-    for (std::size_t i = 0; i < y.size(); ++i) (fold[i] == f ? test : train).push_back(i);
-    std::vector<std::int32_t> ytrain, ytest;
+    const auto [train, test] = foldRows(fold, f);
+    std::vector<std::int32_t> ytest;
     std::vector<char> seen(static_cast<std::size_t>(n_classes), 0);
-    for (auto i : train) {
-      ytrain.push_back(y[i]);
-      seen[static_cast<std::size_t>(y[i])] = 1;
-    }
+    for (auto i : train) seen[static_cast<std::size_t>(y[i])] = 1;
     for (auto i : test) ytest.push_back(y[i]);
     // With "blocks" the training part may lack classes: the classifier still
     // gets the full n_classes (scores keep one column per class).
     auto c = info.make(params);
     try {
-      c->fit(selectRows(x, train), ytrain, n_classes);
+      fitOnRows(*c, x, y, n_classes, train);
     } catch (const Error& e) {
       const auto present = std::count(seen.begin(), seen.end(), char{1});
       throw Error("fold " + std::to_string(f) + " (" + split + ", training part holds " + std::to_string(present) +

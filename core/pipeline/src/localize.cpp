@@ -1,7 +1,6 @@
 #include "semloc/localize.hpp"
 
 #include <chrono>
-#include <cstdio>
 #include <cmath>
 #include <filesystem>
 
@@ -120,9 +119,6 @@ Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothGrid
   choice_.method = "none";
   if (smooth != "none") {
     const auto& info = run_.model.info;
-    if (info.train_labels.size() < 2)
-      fail(run_.model_path, "the model has " + std::to_string(info.train_labels.size()) +
-                                " training frame(s); smoothing needs at least 2 to learn transitions");
     try {
       choice_ = chooseSmoothing(smooth, info, grid);
     } catch (const Error& e) {
@@ -198,25 +194,6 @@ Localization Localizer::localize(const std::string& path) {
   }
   out.ms.total = msSince(t_start);
   return out;
-}
-
-std::string smoothingChosen(const SmoothChoice& c) {
-  if (c.method == "none") return "";
-  char b[160];
-  if (c.method == "hmm")
-    std::snprintf(b, sizeof b, " (emission %s, transition %s, prior %g, floor %g", c.options.emission.c_str(),
-                  c.options.transition.c_str(), c.options.prior, c.options.floor);
-  else
-    std::snprintf(b, sizeof b, " (window %d", c.options.window);
-  std::string s = b;
-  if (c.passthrough) s = " (passed through: no filter beat the raw labels out of fold; best filter" + s.substr(2);
-  if (!c.cv.is_null()) {
-    std::snprintf(b, sizeof b, "; %s by %d-block CV: balanced accuracy %.4f out of fold -> %.4f smoothed",
-                  c.tuned ? "chosen" : "evaluated", c.cv["folds"].get<int>(),
-                  c.cv["raw"]["balanced_accuracy"].get<double>(), c.cv["chosen"]["balanced_accuracy"].get<double>());
-    s += b;
-  }
-  return s + ")";
 }
 
 Json localizationJson(const Localization& l, const ClassList& classes) {

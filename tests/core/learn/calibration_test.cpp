@@ -160,7 +160,7 @@ TEST(Calibration, FitCalibrationIsTheSameOnOneAndTwoThreads) {
   const Calibration a = fit(1), b = fit(2);
   ASSERT_EQ(a.folds, 5);
   EXPECT_TRUE(a.fit.fitted);
-  EXPECT_EQ(std::memcmp(&a.temperature, &b.temperature, sizeof(double)), 0);
+  EXPECT_EQ(std::memcmp(&a.fit.temperature, &b.fit.temperature, sizeof(double)), 0);
   EXPECT_EQ(a.cv.label, b.cv.label);
   EXPECT_EQ(a.cv.scores.data, b.cv.scores.data);
   EXPECT_EQ(a.cv.score_kind, kCalibratedKind);
@@ -176,5 +176,5 @@ TEST(Calibration, FitCalibrationIsTheSameOnOneAndTwoThreads) {
   one.data.assign(x.row(0), x.row(0) + x.cols);
   const Calibration none = fitCalibration(one, {0}, 4, "knn", resolveClassifierParams("knn", {}, std::nullopt), 5);
   EXPECT_EQ(none.folds, 0);
-  EXPECT_EQ(none.temperature, 1.0);
+  EXPECT_EQ(none.fit.temperature, 1.0);
 }

@@ -47,8 +47,8 @@ class StageCli {
   /// support the computation, e.g. fewer descriptors than K: `<out>.gap`
   /// holds the cause), 128+N killed by signal N (no temporary file left).
   static constexpr int kExitError = 1, kExitUsage = 2, kExitGap = 3;
-  /// Adds the smoothing candidates of smooth and localize: --transition,
-  /// --prior, --floor (hmm) and --window (window), each a comma-separated
+  /// Adds the smoothing candidates of smooth and localize: --emission,
+  /// --transition, --prior, --floor (hmm) and --window (window), each a comma-separated
   /// list (default: SmoothGrid's), checked as they are parsed (exit 2); the
   /// returned grid holds the parsed values once run() has parsed.
   SmoothGrid& smoothGridOptions();

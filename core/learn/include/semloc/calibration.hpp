@@ -32,8 +32,7 @@ inline constexpr const char* kCalibratedKind = "calibrated";
 
 /// The out-of-fold predictions of a training walk.
 struct OutOfFold {
-  int folds = 0;                      // contiguous blocks (blockFolds); 0 = none computed
-  std::vector<int> fold;              // block of every training row
+  std::vector<int> fold;              // block of every training row (blockFolds)
   PredictionSet raw;                  // the fold classifiers' own labels and raw scores
   std::vector<std::uint8_t> present;  // rows x C: 1 where the class is in that row's fold training part
 };
@@ -71,8 +70,7 @@ TemperatureFit fitTemperature(const Matrix& raw, const std::string& kind, const 
 /// The calibration a model carries (model artifact group /calibration).
 struct Calibration {
   std::string raw_kind;          // the classifier's own score kind
-  double temperature = 1.0;
-  TemperatureFit fit;
+  TemperatureFit fit;            // fit.temperature: the T of the scores (1 when none was fitted)
   int folds = 0;                 // of the out-of-fold predictions below (0: none: too few frames)
   PredictionSet cv;              // out-of-fold: the fold classifiers' labels, calibrated scores (kind "calibrated")
   std::vector<std::int32_t> cv_fold;  // block of every training row

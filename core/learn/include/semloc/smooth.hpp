@@ -213,11 +213,23 @@ struct SmoothChoice {
 /// pass them through (passthrough). The transition and
 /// initial distribution then come from the whole training walk. A grid of one
 /// candidate per entry needs no out-of-fold predictions (it is still
-/// evaluated when they exist). Throws when several candidates need choosing
-/// and the model has no out-of-fold predictions, or no floor is below 1/C.
+/// evaluated when they exist). Throws when the model has fewer than 2
+/// training frames (no transition to learn), several candidates need
+/// choosing and the model has no out-of-fold predictions, or no floor is
+/// below 1/C.
 SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& model, const SmoothGrid& grid);
 
 /// The OnlineSmoother a SmoothChoice describes (C classes).
 OnlineSmoother makeSmoother(const SmoothChoice& c, int n_classes);
+
+/// For log lines of smooth and localize: " (emission likelihood, transition
+/// symmetric, prior 1, floor 0.001)" (hmm), " (window 3)" (window), "" (none);
+/// with passthrough " (no filter beat the raw labels out of fold: passed
+/// through; best filter emission ...)".
+std::string describeOptions(const SmoothChoice& c);
+/// "chosen by 5-block cross-validation on the 80 training frames: balanced
+/// accuracy 0.3596 out of fold -> 0.3741 smoothed (96 candidates)" ("evaluated"
+/// when not tuned); "" when nothing was evaluated (cv null).
+std::string describeCv(const SmoothChoice& c);
 
 }  // namespace semloc

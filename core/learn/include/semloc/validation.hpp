@@ -56,6 +56,17 @@ std::vector<int> makeFolds(const std::vector<std::int32_t>& y, int n_classes, in
 /// The rows `rows` of x, in that order.
 Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows);
 
+/// The rows of fold f (test) and of every other fold (train), ascending.
+struct FoldRows {
+  std::vector<std::size_t> train, test;
+};
+FoldRows foldRows(const std::vector<int>& fold, int f);
+
+/// Fits c on rows `rows` of (x, y) with all n_classes (also when those rows
+/// lack some). Throws what the fit throws.
+void fitOnRows(Classifier& c, const Matrix& x, const std::vector<std::int32_t>& y, int n_classes,
+               const std::vector<std::size_t>& rows);
+
 struct FoldResult {
   std::size_t train = 0, test = 0;
   double accuracy = 0.0;

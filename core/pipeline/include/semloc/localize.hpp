@@ -81,10 +81,6 @@ class Localizer {
   SmoothChoice choice_;
 };
 
-/// ", transition stay, prior 10, floor 0.01 (chosen by 5-block CV: ...)" for
-/// a log line; "" for none.
-std::string smoothingChosen(const SmoothChoice& c);
-
 /// One JSON object per frame (the line localize prints): frame, class, name,
 /// label, score_kind, scores {code: value}, keypoints, descriptors, ms {read,
 /// normals, detect, describe, encode, classify, smooth, total}, and with a
