@@ -16,10 +16,12 @@ constexpr double kLogFloor = 1e-12;
 
 bool isProbabilityKind(const std::string& kind) { return kind == "probability" || kind == kCalibratedKind; }
 
+/// Smoothed scores are no classifier's: calibrating them is a mix-up. Any
+/// other kind (a plug-in's own, e.g. docs/plugins.md's negative_sq_distance)
+/// is a score where higher means more likely.
 void checkKind(const std::string& kind) {
-  if (!isProbabilityKind(kind) && kind != "decision" && kind != "votes" && kind != "neighbour_fraction")
-    throw Error("calibration: unknown score kind '" + kind +
-                "' (known: decision, votes, neighbour_fraction, probability, calibrated)");
+  if (kind.empty() || kind == "hmm_filtered" || kind == "window_votes")
+    throw Error("calibration: '" + kind + "' is not a classifier's score kind");
 }
 
 /// softmax(z / T) into out over present classes; returns log p of class `of`

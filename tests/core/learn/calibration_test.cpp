@@ -102,7 +102,11 @@ TEST(Calibration, AbsentClassesGetNothingAndProbabilitiesPassAtTemperatureOne) {
   const auto sharp = calibrate(prob, 3, "probability", 0.5, nullptr);  // p^2 renormalized
   EXPECT_NEAR(sharp[0], 0.49 / (0.49 + 0.04 + 0.01), 1e-6);
   EXPECT_THROW(calibrate(prob, 3, "probability", 0.0, nullptr), Error);
-  EXPECT_THROW(calibrate(prob, 3, "odds", 1.0, nullptr), Error);
+  EXPECT_THROW(calibrate(prob, 3, "hmm_filtered", 1.0, nullptr), Error) << "smoothed scores are no classifier's";
+  // a plug-in's own kind (docs/plugins.md: negative_sq_distance) is a score, higher = more likely
+  const float dist[3] = {-4.0f, -1.0f, -9.0f};
+  const auto d = calibrate(dist, 3, "negative_sq_distance", 2.0, nullptr);
+  EXPECT_NEAR(d[1], 1.0 / (1.0 + std::exp(-1.5) + std::exp(-4.0)), 1e-6);
 }
 
 namespace {

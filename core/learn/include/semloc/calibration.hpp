@@ -14,8 +14,9 @@
 //                    trained on (the others get 0), z = logit(raw score)
 //
 // z per raw score kind: "probability" -> log(max(p, 1e-12)) (so softmax(z/T)
-// is p^(1/T) renormalized); "decision", "votes", "neighbour_fraction" -> the
-// score itself. The calibrated score kind is "calibrated": C values >= 0
+// is p^(1/T) renormalized); "decision", "votes", "neighbour_fraction" and any
+// kind of a plug-in's own (higher = more likely) -> the score itself; the
+// smoother's kinds ("hmm_filtered", "window_votes") and "" are refused. The calibrated score kind is "calibrated": C values >= 0
 // summing to 1. Every function is deterministic (fixed-order double loops, a
 // fixed search), so the same training data give the same T bit for bit.
 #include <cstddef>
@@ -45,7 +46,7 @@ struct OutOfFold {
 OutOfFold outOfFold(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes,
                     const std::string& classifier, const Params& params, int folds);
 
-/// z of one raw score (see the header comment); throws on an unknown kind.
+/// z of one raw score (see the header comment); throws on a smoother's kind.
 double scoreLogit(float raw, const std::string& kind);
 
 /// softmax(z / T) over the classes with present[c] != 0 (C values; null =
