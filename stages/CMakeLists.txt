@@ -1,5 +1,5 @@
 # One thin main per executable: parse options, echo them, call core, report.
-set(SEMLOC_STAGES detect describe merge cluster encode train classify smooth score validate localize)
+set(SEMLOC_STAGES detect describe merge cluster encode train classify smooth score validate localize import-features)
 add_custom_target(semloc_stages)
 foreach(stage ${SEMLOC_STAGES})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stage}.cpp)
