@@ -45,7 +45,7 @@ target_compile_options(fuzzcore PUBLIC -fsanitize=fuzzer-no-link ${SAN})
 target_link_libraries(fuzzcore PUBLIC ${PCL_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB
   nlohmann_json::nlohmann_json TBB::tbb PkgConfig::XXHASH ${LIBSVM_LIBRARY})
 
-foreach(t pcd manifest csv h5)
+foreach(t pcd manifest csv h5 matrix)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_link_libraries(fuzz_${t} PRIVATE fuzzcore)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${SAN})

@@ -26,6 +26,9 @@
 #define SEMLOC_FUZZ_ENTRY semloc_fuzz_h5
 #include "fuzz_h5.cpp"
 #undef SEMLOC_FUZZ_ENTRY
+#define SEMLOC_FUZZ_ENTRY semloc_fuzz_matrix
+#include "fuzz_matrix.cpp"
+#undef SEMLOC_FUZZ_ENTRY
 
 namespace {
 
@@ -61,3 +64,4 @@ TEST(FuzzReplay, Pcd) { replay("pcd", semloc_fuzz_pcd); }
 TEST(FuzzReplay, Manifest) { replay("manifest", semloc_fuzz_manifest); }
 TEST(FuzzReplay, Csv) { replay("csv", semloc_fuzz_csv); }
 TEST(FuzzReplay, H5) { replay("h5", semloc_fuzz_h5); }
+TEST(FuzzReplay, Matrix) { replay("matrix", semloc_fuzz_matrix); }
