@@ -4,7 +4,8 @@
 # names, so a lower layer cannot include a higher one:
 #
 #   base      errors, parameters, registries, hashing, parallel loops, files, progress
-#   io        clouds (PCD), HDF5, the artifact schema, manifests, plug-in interfaces
+#   io        clouds (PCD, depth + colour images), HDF5, the artifact schema, manifests, dataset importers,
+#             plug-in interfaces
 #   geometry  normals, search surfaces, range images, ESF
 #   learn     k-means, kernels, folds and validation, metrics, the model artifact
 #   report    score reports, SVG plots
@@ -45,7 +46,7 @@ target_link_libraries(semloc_libsvm INTERFACE ${LIBSVM_LIBRARY})
 
 semloc_layer(base PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS TBB::tbb PkgConfig::XXHASH)
 target_compile_definitions(semloc_base PUBLIC SEMLOC_VERSION="${PROJECT_VERSION}")
-semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5 PRIVATE_LIBS ZLIB::ZLIB)
+semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5 PRIVATE_LIBS ZLIB::ZLIB PkgConfig::STB PkgConfig::MATIO)
 semloc_layer(geometry LAYERS io base)
 # The pair-feature loops: vectorized (-O3; sqrt without errno; selects
 # if-converted, as no FP trap is enabled) and with no fused multiply-add (the

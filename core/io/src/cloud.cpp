@@ -9,6 +9,7 @@
 
 #include "semloc/error.hpp"
 #include "semloc/pcd_check.hpp"
+#include "semloc/rgbd.hpp"
 
 namespace semloc {
 
@@ -27,6 +28,7 @@ Camera Camera::scaledTo(int w, int h) const {
 }
 
 FrameCloud loadFrame(const std::string& path, const Camera& camera) {
+  if (isImageSpec(path)) return loadImageFrame(parseSourceSpec(path));
   if (!std::filesystem::exists(path)) fail(path, "no such point cloud file");
   // PCL 1.13's reader trusts the header (it reads past its buffer, or makes
   // up points, when the header lies): check the whole file first.

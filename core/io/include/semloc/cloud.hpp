@@ -40,8 +40,10 @@ struct FrameCloud {
   std::shared_ptr<NormalsMemo> normals_memo = std::make_shared<NormalsMemo>();
 };
 
-/// Load a PCD (ascii, binary or binary_compressed; rgb or rgba or no colour).
-/// Throws semloc::Error naming the file when it is missing, unreadable or empty.
+/// Load a frame: a PCD (ascii, binary or binary_compressed; rgb or rgba or no
+/// colour), or an image frame's source spec (semloc/rgbd.hpp; its own camera
+/// is used, not `camera`). Throws semloc::Error naming the file when it is
+/// missing, unreadable or empty.
 FrameCloud loadFrame(const std::string& path, const Camera& camera = {});
 
 /// Number of finite points.
