@@ -4,6 +4,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -39,16 +40,25 @@ const std::vector<ManifestFrame>& Manifest::sequence(const std::string& s) const
 
 FrameTable Manifest::frameTable(const std::string& s) const {
   FrameTable t;
-  for (const auto& f : sequence(s)) {
+  const auto& frames = sequence(s);
+  bool any_time = false;
+  for (const auto& f : frames) any_time |= f.timestamp.has_value();
+  t.object_names = objects;
+  for (const auto& f : frames) {
     t.id.push_back(f.id);
     t.cloud.push_back(f.cloud);
     t.label.push_back(f.label.empty() ? -1 : classes.index(f.label));
+    if (any_time) t.timestamp.push_back(f.timestamp ? *f.timestamp : std::numeric_limits<double>::quiet_NaN());
+    for (const auto& o : objects)
+      t.objects.push_back(std::find(f.objects.begin(), f.objects.end(), o) != f.objects.end() ? 1 : 0);
   }
   return t;
 }
 
-const std::vector<std::string> kManifestKeys = {"semloc_manifest", "name", "classes", "camera", "sequences"};
-const std::vector<std::string> kManifestFrameKeys = {"id", "cloud", "label", "timestamp"};
+const std::vector<std::string> kManifestKeys = {"semloc_manifest", "name",    "classes", "camera",
+                                               "depth_encoding",  "objects", "sequences"};
+const std::vector<std::string> kManifestFrameKeys = {"id",    "cloud",     "depth",  "color",  "mat",
+                                                    "index", "label", "timestamp", "camera", "objects"};
 
 namespace {
 
@@ -77,22 +87,40 @@ void onlyKnownKeys(const Json& obj, const std::vector<std::string>& known, const
       fail(path, where + ": unknown key \"" + k + "\" (known keys: " + joined(known) + ")");
 }
 
-double cameraNumber(const Json& c, const char* key, double def, const std::string& path) {
+double cameraNumber(const Json& c, const char* key, double def, const std::string& path, const std::string& where) {
   if (!c.contains(key)) return def;
   const Json& v = c.at(key);
-  if (!v.is_number()) fail(path, std::string("camera: \"") + key + "\" must be a number");
+  if (!v.is_number()) fail(path, where + ": \"" + key + "\" must be a number");
   return v.get<double>();
 }
 
-int cameraInt(const Json& c, const char* key, int def, const std::string& path) {
+int cameraInt(const Json& c, const char* key, int def, const std::string& path, const std::string& where) {
   if (!c.contains(key)) return def;
   const Json& v = c.at(key);
-  if (!v.is_number()) fail(path, std::string("camera: \"") + key + "\" must be a number");
+  if (!v.is_number()) fail(path, where + ": \"" + key + "\" must be a number");
   const double d = v.get<double>();
-  if (d <= 0) fail(path, "camera: fx, fy, width and height must be positive");
+  if (d <= 0) fail(path, where + ": fx, fy, width and height must be positive");
   if (d != std::floor(d) || d > 1e6)
-    fail(path, std::string("camera: \"") + key + "\" must be a whole number of pixels (at most 1000000)");
+    fail(path, where + ": \"" + key + "\" must be a whole number of pixels (at most 1000000)");
   return static_cast<int>(d);
+}
+
+/// A "camera" object over defaults `c` (the manifest's, for a frame's own).
+Camera parseCamera(const Json& j, Camera c, const std::string& path, const std::string& where) {
+  if (!j.is_object()) fail(path, "\"" + where + "\" must be an object");
+  for (const auto& [k, _] : j.items())
+    if (k != "fx" && k != "fy" && k != "cx" && k != "cy" && k != "width" && k != "height")
+      fail(path, where + ": unknown key \"" + k + "\" (known keys: fx, fy, cx, cy, width, height)");
+  c.fx = cameraNumber(j, "fx", c.fx, path, where);
+  c.fy = cameraNumber(j, "fy", c.fy, path, where);
+  c.cx = cameraNumber(j, "cx", c.cx, path, where);
+  c.cy = cameraNumber(j, "cy", c.cy, path, where);
+  c.width = cameraInt(j, "width", c.width, path, where);
+  c.height = cameraInt(j, "height", c.height, path, where);
+  if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
+      !std::isfinite(c.cy))
+    fail(path, where + ": fx and fy must be positive, and fx, fy, cx, cy finite");
+  return c;
 }
 
 /// JSON text to a Json, rejecting duplicate keys at any depth (nlohmann keeps
@@ -186,17 +214,18 @@ Manifest parseManifest(std::string_view text, const std::string& path) {
     m.classes.name.push_back(name);
   }
 
-  if (j.contains("camera")) {
-    const Json& c = j["camera"];
-    if (!c.is_object()) fail(path, "\"camera\" must be an object");
-    m.camera.fx = cameraNumber(c, "fx", m.camera.fx, path);
-    m.camera.fy = cameraNumber(c, "fy", m.camera.fy, path);
-    m.camera.cx = cameraNumber(c, "cx", m.camera.cx, path);
-    m.camera.cy = cameraNumber(c, "cy", m.camera.cy, path);
-    m.camera.width = cameraInt(c, "width", m.camera.width, path);
-    m.camera.height = cameraInt(c, "height", m.camera.height, path);
-    if (!(m.camera.fx > 0) || !(m.camera.fy > 0) || m.camera.width <= 0 || m.camera.height <= 0)
-      fail(path, "camera: fx, fy, width and height must be positive");
+  if (j.contains("camera")) m.camera = parseCamera(j["camera"], m.camera, path, "camera");
+  if (j.contains("depth_encoding")) m.depth_encoding = DepthEncoding::fromJson(j["depth_encoding"], path, "depth_encoding");
+  if (j.contains("objects")) {
+    const Json& o = j["objects"];
+    if (!o.is_array() || o.empty()) fail(path, "\"objects\" must be a non-empty array of object names");
+    for (std::size_t i = 0; i < o.size(); ++i) {
+      if (!o[i].is_string() || o[i].get<std::string>().empty())
+        fail(path, "objects[" + std::to_string(i) + "] must be a non-empty string");
+      if (std::find(m.objects.begin(), m.objects.end(), o[i].get<std::string>()) != m.objects.end())
+        fail(path, "objects[" + std::to_string(i) + "]: duplicate object '" + o[i].get<std::string>() + "'");
+      m.objects.push_back(o[i].get<std::string>());
+    }
   }
 
   fs::path base = fs::path(path).parent_path();
@@ -206,16 +235,63 @@ Manifest parseManifest(std::string_view text, const std::string& path) {
     std::string where = "sequences." + sname;
     if (!frames.is_array() || frames.empty()) fail(path, where + " must be a non-empty array of frames");
     std::set<std::string> ids;
-    std::map<std::string, std::size_t> clouds;  // resolved cloud path -> first frame listing it
+    std::map<std::string, std::size_t> clouds;  // resolved source (cloud, depth image, .mat + index) -> first frame
     auto& out = m.sequences[sname];
+    auto resolve = [&](const std::string& p) {
+      fs::path cp(p);
+      return (cp.is_absolute() ? cp : (base / cp)).lexically_normal().string();
+    };
     for (std::size_t i = 0; i < frames.size(); ++i) {
       std::string fw = where + "[" + std::to_string(i) + "]";
       ManifestFrame f;
       f.id = needString(frames[i], "id", path, fw);
       onlyKnownKeys(frames[i], kManifestFrameKeys, path, fw);
-      std::string cloud = needString(frames[i], "cloud", path, fw);
-      fs::path cp(cloud);
-      f.cloud = (cp.is_absolute() ? cp : (base / cp)).lexically_normal().string();
+      const Json& fr = frames[i];
+      const int sources = int(fr.contains("cloud")) + int(fr.contains("depth")) + int(fr.contains("mat"));
+      if (sources != 1)
+        fail(path, fw + ": a frame names one source: \"cloud\" (a PCD), or \"depth\" (+ \"color\") images, or \"mat\" + \"index\"");
+      std::string cloud, key;  // what the frame names, for the duplicate check
+      if (fr.contains("cloud")) {
+        for (const char* k : {"color", "index", "camera"})
+          if (fr.contains(k)) fail(path, fw + ": \"" + k + "\" is for image frames, not \"cloud\" ones");
+        cloud = needString(fr, "cloud", path, fw);
+        f.cloud = key = resolve(cloud);
+      } else {
+        ImageFrameSource src;
+        src.encoding = m.depth_encoding;
+        src.camera = fr.contains("camera") ? parseCamera(fr["camera"], m.camera, path, fw + ".camera") : m.camera;
+        if (fr.contains("depth")) {
+          if (fr.contains("index")) fail(path, fw + ": \"index\" is for \"mat\" frames");
+          cloud = needString(fr, "depth", path, fw);
+          src.depth = key = resolve(cloud);
+          if (fr.contains("color")) src.color = resolve(needString(fr, "color", path, fw));
+        } else {
+          if (fr.contains("color")) fail(path, fw + ": \"color\" is for \"depth\" frames (a .mat frame's colour is in the .mat)");
+          cloud = needString(fr, "mat", path, fw);
+          src.mat = resolve(cloud);
+          if (!fr.contains("index") || !fr["index"].is_number_integer() || fr["index"].get<std::int64_t>() < 0)
+            fail(path, fw + ": \"index\" must be a whole number >= 0 (the frame's place in the .mat, from 0)");
+          src.index = fr["index"].get<std::int64_t>();
+          if (!fr.contains("depth_encoding") && !j.contains("depth_encoding")) src.encoding.kind = "metres";
+          cloud += " index " + std::to_string(src.index);
+          key = src.mat + "#" + std::to_string(src.index);
+        }
+        f.cloud = sourceSpec(src);
+      }
+      if (fr.contains("objects")) {
+        const Json& o = fr["objects"];
+        if (!o.is_array()) fail(path, fw + ": \"objects\" must be an array of object names");
+        for (const auto& x : o) {
+          if (!x.is_string()) fail(path, fw + ": \"objects\" must be an array of object names");
+          const std::string name = x.get<std::string>();
+          if (std::find(m.objects.begin(), m.objects.end(), name) == m.objects.end())
+            fail(path, fw + ": object '" + name + "' is not in \"objects\"" +
+                           (m.objects.empty() ? " (the manifest declares none)" : " (" + joined(m.objects) + ")"));
+          if (std::find(f.objects.begin(), f.objects.end(), name) != f.objects.end())
+            fail(path, fw + ": object '" + name + "' listed twice");
+          f.objects.push_back(name);
+        }
+      }
       if (frames[i].contains("label") && !frames[i]["label"].is_null()) {
         f.label = needString(frames[i], "label", path, fw);
         if (m.classes.index(f.label) < 0) fail(path, fw + ": label '" + f.label + "' is not in \"classes\"");
@@ -226,9 +302,9 @@ Manifest parseManifest(std::string_view text, const std::string& path) {
         f.timestamp = t.get<double>();
       }
       if (!ids.insert(f.id).second) fail(path, fw + ": duplicate frame id '" + f.id + "'");
-      auto [it, fresh] = clouds.emplace(f.cloud, i);
+      auto [it, fresh] = clouds.emplace(key, i);
       if (!fresh)
-        fail(path, fw + ": cloud '" + cloud + "' is already listed by " + where + "[" + std::to_string(it->second) +
+        fail(path, fw + (fr.contains("cloud") ? ": cloud '" : ": source '") + cloud + "' is already listed by " + where + "[" + std::to_string(it->second) +
                        "] ('" + out[it->second].id + "')");
       out.push_back(std::move(f));
     }

@@ -14,6 +14,28 @@ int ClassList::index(const std::string& c) const {
   return it == code.end() ? -1 : static_cast<int>(it - code.begin());
 }
 
+FrameTable FrameTable::slice(std::size_t b, std::size_t e) const {
+  FrameTable t;
+  t.object_names = object_names;
+  for (std::size_t i = b; i < e; ++i) t.append(*this, i);
+  return t;
+}
+
+void FrameTable::append(const FrameTable& o, std::size_t i) {
+  if (id.empty()) object_names = o.object_names;
+  if (o.object_names != object_names) throw Error("frame '" + o.id[i] + "': its objects differ from the other frames'");
+  // timestamps: kept while every frame so far has a column for them
+  const bool ts = (id.empty() || !timestamp.empty()) && !o.timestamp.empty();
+  if (!ts) timestamp.clear();
+  id.push_back(o.id[i]);
+  cloud.push_back(o.cloud[i]);
+  label.push_back(o.label[i]);
+  if (ts) timestamp.push_back(o.timestamp[i]);
+  const std::size_t no = o.object_names.size();
+  objects.insert(objects.end(), o.objects.begin() + static_cast<std::ptrdiff_t>(i * no),
+                 o.objects.begin() + static_cast<std::ptrdiff_t>((i + 1) * no));
+}
+
 void writeProvenance(H5Group& root, const char* kind, const Provenance& p) {
   root.attr(schema::kArtifact, kind);
   root.attr(schema::kSchema, schema::kSchemaVersion);
@@ -61,6 +83,11 @@ void writeHeader(H5Group& root, const SequenceHeader& h) {
   f.write("id", h.frames.id);
   f.write("cloud", h.frames.cloud);
   f.write("label", h.frames.label);
+  if (!h.frames.timestamp.empty()) f.write("timestamp", h.frames.timestamp);
+  if (!h.frames.object_names.empty()) {
+    f.write("object_names", h.frames.object_names);
+    f.write("objects", h.frames.objects, {h.frames.size(), h.frames.object_names.size()});
+  }
 }
 
 void readHeader(const H5Group& root, SequenceHeader& h) {
@@ -78,6 +105,22 @@ void readHeader(const H5Group& root, SequenceHeader& h) {
     f.fail("", "id, cloud and label differ in length");
   for (auto l : h.frames.label)
     if (l < -1 || l >= static_cast<int>(h.classes.size())) f.fail("label", "label outside the class list");
+  if (f.has("timestamp")) {
+    f.read("timestamp", h.frames.timestamp);
+    if (h.frames.timestamp.size() != n) f.fail("timestamp", "has " + std::to_string(h.frames.timestamp.size()) +
+                                                                " values for " + std::to_string(n) + " frames");
+  }
+  if (f.has("object_names") != f.has("objects")) f.fail("", "object_names and objects come together");
+  if (f.has("objects")) {
+    f.read("object_names", h.frames.object_names);
+    std::vector<hsize_t> dims;
+    f.read("objects", h.frames.objects, &dims);
+    const std::size_t no = h.frames.object_names.size();
+    if (no == 0 || dims.size() != 2 || dims[0] != n || dims[1] != no)
+      f.fail("objects", "expected " + std::to_string(n) + " x " + std::to_string(no) + " flags");
+    for (auto v : h.frames.objects)
+      if (v != 0 && v != 1) f.fail("objects", "flags must be 0 or 1");
+  }
 }
 
 namespace {

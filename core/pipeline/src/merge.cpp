@@ -105,11 +105,7 @@ StageTotals mergeWith(const std::vector<std::string>& shards, const std::string&
     if (h.prov.version != SEMLOC_VERSION)
       fail(shards[i], "written by semloc " + h.prov.version + ", this merge is semloc " + SEMLOC_VERSION +
                           ": rerun the shards with this version");
-    for (std::size_t f = 0; f < h.frames.size(); ++f) {
-      whole.frames.id.push_back(h.frames.id[f]);
-      whole.frames.cloud.push_back(h.frames.cloud[f]);
-      whole.frames.label.push_back(h.frames.label[f]);
-    }
+    for (std::size_t f = 0; f < h.frames.size(); ++f) whole.frames.append(h.frames, f);
     next = range.end;
   }
   if (next != r0.of)

@@ -47,10 +47,7 @@ std::pair<std::size_t, std::size_t> selectFrames(SequenceHeader& h, const FrameS
   const std::size_t n = h.frames.size();
   auto [b, e] = sel.resolve(n, file);
   if (b == 0 && e == n) return {0, n};
-  auto cut = [&](auto& v) { v = std::decay_t<decltype(v)>(v.begin() + b, v.begin() + e); };
-  cut(h.frames.id);
-  cut(h.frames.cloud);
-  cut(h.frames.label);
+  h.frames = h.frames.slice(b, e);
   h.prov.params["shard"] = {{"begin", b}, {"end", e}, {"of", n}};
   return {b, e - b};
 }

@@ -8,15 +8,20 @@
 #include <vector>
 
 #include "semloc/cloud.hpp"
+#include "semloc/rgbd.hpp"
 #include "semloc/schema.hpp"
 
 namespace semloc {
 
 struct ManifestFrame {
   std::string id;
-  std::string cloud;   // absolute or relative to the working directory (resolved from the manifest's folder)
+  /// The frame's source: a PCD path (absolute or relative to the working
+  /// directory, resolved from the manifest's folder), or an image frame's
+  /// source spec (semloc/rgbd.hpp) with its paths resolved alike.
+  std::string cloud;
   std::string label;   // class code, "" when unlabeled
   std::optional<double> timestamp;  // seconds (any origin), when the manifest gives one
+  std::vector<std::string> objects; // names out of Manifest::objects in view in this frame
 };
 
 struct Manifest {
@@ -24,10 +29,13 @@ struct Manifest {
   std::string name;
   ClassList classes;
   Camera camera;
+  DepthEncoding depth_encoding;      // of image frames ("depth_encoding"; default millimetres)
+  std::vector<std::string> objects;  // the declared objects a frame may list ("objects"; none by default)
   std::map<std::string, std::vector<ManifestFrame>> sequences;
 
   const std::vector<ManifestFrame>& sequence(const std::string& name) const;  // error lists known names
-  /// Frame table of a sequence with labels as class indices.
+  /// Frame table of a sequence with labels as class indices, timestamps (when
+  /// any frame has one) and object flags (when objects are declared).
   FrameTable frameTable(const std::string& sequence) const;
 };
 

@@ -66,6 +66,8 @@ inline constexpr const char* kPredictions = "predictions";
 // shared groups
 inline constexpr const char* kClasses = "classes";   // code, name
 inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-frame counts)
+// and, when the manifest gives them: /frames/timestamp float64[N] (seconds; NaN = none),
+// /frames/objects int32[N,O] (1 = in view) with /frames/object_names string[O]
 
 // keypoints: /keypoints/{offsets uint64[N+1], xyz float32[M,3], index int64[M], response float32[M]}
 //            /frames/count uint64[N]; attribute detector (string)
@@ -93,10 +95,21 @@ struct ClassList {
   int index(const std::string& code) const;  // -1 if absent
 };
 
+/// The frames of a sequence as every per-frame artifact lists them.
+/// `cloud` is the frame's source: a PCD path, or an image frame's source
+/// spec (semloc/rgbd.hpp: one-line JSON naming its depth and colour images).
+/// timestamp and objects are empty when the manifest gives none.
 struct FrameTable {
   std::vector<std::string> id, cloud;
   std::vector<std::int32_t> label;
+  std::vector<double> timestamp;           // N or empty; NaN: this frame has none
+  std::vector<std::string> object_names;   // O, the manifest's declared objects (empty: none declared)
+  std::vector<std::int32_t> objects;       // N x O, row-major: 1 = the object is in view
   std::size_t size() const { return id.size(); }
+  /// Frames [b, e) (every column cut alike).
+  FrameTable slice(std::size_t b, std::size_t e) const;
+  /// Append frame i of `o` (same object_names; an empty table takes o's).
+  void append(const FrameTable& o, std::size_t i);
 };
 
 /// Which stage wrote an artifact and from what.
