@@ -5,6 +5,7 @@
 
 #include "semloc/error.hpp"
 #include "semloc/localize.hpp"
+#include "semloc/manifest.hpp"
 #include "semloc/stage.hpp"
 
 int main(int argc, char** argv) {
@@ -28,7 +29,13 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"none", "hmm", "window"}))
       ->capture_default_str();
   const SmoothGrid& grid = cli.smoothGridOptions();
-  a.add_option("frames", frames, "PCD files, in time order (none: read paths from stdin, one per line)");
+  std::string manifest_path, sequence;
+  a.add_option("--manifest", manifest_path,
+               "read the frames of --sequence from this manifest (PCD or depth + colour image frames), in its order");
+  a.add_option("--sequence", sequence, "the manifest's sequence to localize (with --manifest)");
+  a.add_option("frames", frames,
+               "PCD files, in time order (none and no --manifest: read from stdin, one per line, a PCD path or an "
+               "image frame's source spec as /frames/cloud holds it)");
   cli.threadsOption();
   return cli.run(argc, argv, [&] {
     Localizer loc(loadTrainedRun(model, dictionary), smooth, grid);
@@ -52,7 +59,13 @@ int main(int argc, char** argv) {
         std::cerr << "localize: error: " << e.what() << "\n";
       }
     };
-    if (!frames.empty()) {
+    if (!manifest_path.empty()) {
+      if (sequence.empty()) throw Error("--manifest needs --sequence");
+      if (!frames.empty()) throw Error("give frames on the command line or --manifest, not both");
+      for (const auto& f : loadManifest(manifest_path).sequence(sequence)) one(f.cloud);
+    } else if (!sequence.empty()) {
+      throw Error("--sequence needs --manifest");
+    } else if (!frames.empty()) {
       for (const auto& f : frames) one(f);
     } else {
       std::string line;

@@ -1,3 +1,6 @@
 add_executable(semloc-clouds semloc_clouds.cpp)
 target_link_libraries(semloc-clouds PRIVATE semloc_cli)
 add_dependencies(semloc_tools semloc-clouds)
+add_executable(semloc-cloud semloc_cloud.cpp)
+target_link_libraries(semloc-cloud PRIVATE semloc_cli)
+add_dependencies(semloc_tools semloc-cloud)

@@ -1,8 +1,9 @@
-// semloc-clouds: the cloud files of a manifest's sequences as a Make fragment,
+// semloc-clouds: the files (PCD clouds; depth and colour images; .mat) of a manifest's sequences as a Make fragment,
 // so that Makefile.pipeline reruns what depends on a cloud when it changes;
 // and the manifest's name (its run folder) as another fragment.
 #include <cctype>
 #include <iostream>
+#include <set>
 
 #include "semloc/error.hpp"
 #include "semloc/h5io.hpp"
@@ -40,7 +41,7 @@ std::string sanitizedName(const std::string& name) {
 
 int main(int argc, char** argv) {
   using namespace semloc;
-  StageCli cli("semloc-clouds", "Write the cloud paths of every sequence of a manifest as Make variables\n"
+  StageCli cli("semloc-clouds", "Write the files (clouds, images, .mat) of every sequence of a manifest as Make variables\n"
                                 "SEMLOC_CLOUDS_<sequence> := path ... (--out), and/or the manifest's name,\n"
                                 "sanitized to [A-Za-z0-9._-], as SEMLOC_DATANAME := name (--name-mk)");
   std::string manifest_path, out, name_mk;
@@ -67,14 +68,16 @@ int main(int argc, char** argv) {
         if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.'))
           fail(manifest_path, "sequence name '" + seq + "' has characters Make cannot carry (use letters, digits, _ - .)");
       text += "SEMLOC_CLOUDS_" + seq + " :=";
-      for (const auto& f : frames) {
-        const std::string bad = unsafeChar(f.cloud);
-        if (!bad.empty())
-          fail(manifest_path, "sequence " + seq + ", frame " + f.id + ": cloud path '" + f.cloud + "' contains " +
-                                  bad + ", which Makefile.pipeline cannot carry in a file name (rename the file "
-                                  "or its folder)");
-        text += " " + f.cloud;
-      }
+      std::set<std::string> listed;  // a .mat holds many frames: listed once
+      for (const auto& f : frames)
+        for (const auto& file : frameFiles(f.cloud)) {
+          const std::string bad = unsafeChar(file);
+          if (!bad.empty())
+            fail(manifest_path, "sequence " + seq + ", frame " + f.id + ": file path '" + file + "' contains " +
+                                    bad + ", which Makefile.pipeline cannot carry in a file name (rename the file "
+                                    "or its folder)");
+          if (listed.insert(file).second) text += " " + file;
+        }
       text += "\n";
     }
     writeFileAtomic(out, text);
