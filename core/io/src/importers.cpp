@@ -631,8 +631,8 @@ Json mergeManifests(const Json& base_in, const std::string& base_path, const Jso
   Json base = base_in;
   const auto bc = manifestClasses(base), fc = manifestClasses(fresh);
   std::vector<std::string> missing;
-  for (const auto& [code, _] : fc)
-    if (std::none_of(bc.begin(), bc.end(), [&](const auto& c) { return c.first == code; })) missing.push_back(code);
+  for (const auto& f : fc)
+    if (std::none_of(bc.begin(), bc.end(), [&](const auto& c) { return c.first == f.first; })) missing.push_back(f.first);
   // only the classes the new frames carry matter
   std::set<std::string> carried;
   for (const auto& [_, frames] : fresh.at("sequences").items())
