@@ -48,11 +48,12 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"hmm", "window", "none"}));
   const semloc::SmoothGrid& grid = cli.smoothGridOptions();
   cli.app().add_option("--manifest", manifest_path,
-                       "manifest: order the frames by their \"timestamp\" (none: manifest order)");
+                       "manifest: order the frames by their \"timestamp\" (none: by the timestamps the predictions' "
+                       "frames carry, if any, else their order)");
   cli.app()
       .add_option("--reset-gap", reset_gap,
                   "restart the filter where consecutive timestamps differ by more than this many seconds "
-                  "(0 = never; needs --manifest with timestamps)")
+                  "(0 = never; needs timestamps: --manifest's, or the predictions' frames')")
       ->check(semloc::StageCli::finiteNonNegative())
       ->capture_default_str();
   cli.app().add_option("--out", out, "smoothed predictions artifact (.h5) to write")->required();
@@ -68,14 +69,14 @@ int main(int argc, char** argv) {
       semloc::fail(predictions, "class list " + classCodes(p.classes) + " differs from the model's " +
                                     classCodes(info.classes) + " (model " + model_path + ")");
     const int C = static_cast<int>(info.classes.size());
-    if (reset_gap > 0 && manifest_path.empty())
-      throw semloc::Error("--reset-gap needs --manifest (the frames' timestamps)");
-
-    // frame order (and restarts) from the manifest's timestamps
+    // frame order (and restarts) from the timestamps: the manifest's, or
+    // those the predictions' frames carry (an import with timestamps, e.g. TUM)
     const std::size_t n = p.frames.size();
     std::vector<std::size_t> order(n);
     for (std::size_t i = 0; i < n; ++i) order[i] = i;
     std::vector<bool> resets;
+    std::vector<std::optional<double>> ts(n);
+    std::string ts_source;  // the file the timestamps come from ("" = none: the artifact's order)
     if (!manifest_path.empty()) {
       const semloc::Manifest m = semloc::loadManifest(manifest_path);
       std::map<std::string, std::optional<double>> when;
@@ -84,7 +85,6 @@ int main(int argc, char** argv) {
       } catch (const semloc::Error& e) {  // names the manifest already
         throw semloc::Error(std::string(e.what()) + " (the sequence of " + predictions + ")");
       }
-      std::vector<std::optional<double>> ts(n);
       for (std::size_t i = 0; i < n; ++i) {
         auto it = when.find(p.frames.id[i]);
         if (it == when.end())
@@ -92,16 +92,25 @@ int main(int argc, char** argv) {
                                           "' (frame " + std::to_string(i) + " of " + predictions + ")");
         ts[i] = it->second;
       }
+      ts_source = manifest_path;
+    } else if (!p.frames.timestamp.empty()) {
+      for (std::size_t i = 0; i < n; ++i)
+        if (!std::isnan(p.frames.timestamp[i])) ts[i] = p.frames.timestamp[i];
+      ts_source = predictions;
+    }
+    if (!ts_source.empty()) {
       try {
         order = semloc::frameOrder(ts);
       } catch (const semloc::Error& e) {
-        semloc::fail(manifest_path, "sequence '" + p.sequence + "': " + e.what());
+        semloc::fail(ts_source, "sequence '" + p.sequence + "': " + e.what());
       }
       if (reset_gap > 0) {
         if (n > 0 && !ts[0])
-          semloc::fail(manifest_path, "--reset-gap needs timestamps, and sequence '" + p.sequence + "' has none");
+          semloc::fail(ts_source, "--reset-gap needs timestamps, and sequence '" + p.sequence + "' has none");
         resets = semloc::resetsAtGaps(ts, order, reset_gap);
       }
+    } else if (reset_gap > 0) {
+      throw semloc::Error("--reset-gap needs timestamps: --manifest, or predictions whose frames carry them");
     }
 
     if (method == "hmm" && info.calibration && p.predictions.score_kind != semloc::kCalibratedKind)
@@ -135,7 +144,8 @@ int main(int argc, char** argv) {
                      {"tuned", choice.tuned},
                      {"passthrough", choice.passthrough},
                      {"cv", choice.cv},
-                     {"reset_gap", reset_gap}};
+                     {"reset_gap", reset_gap},
+                     {"frame_order", ts_source.empty() ? std::string("as listed") : "timestamps of " + ts_source}};
     if (method == "hmm") {  // what the filter ran with (the window vote uses none of it)
       s.prov.params["emission"] = o.emission;
       s.prov.params["transition_model"] = o.transition;
