@@ -76,7 +76,7 @@ void commonOptions(CLI::App& a, Common& c, const std::string& default_sequence) 
                "manifest's)");
   a.add_flag("--skip-unlisted", c.o.skip_unlisted, "leave out frames of classes --classes does not list (default: refuse)");
   a.add_option("--merge", c.merge_path, "existing manifest to add the sequences to (its classes are kept)");
-  a.add_option("--camera", c.camera, "intrinsics fx,fy,cx,cy (0-based pixel centres) instead of the dataset's");
+  a.add_option("--camera", c.camera, "intrinsics fx,fy,cx,cy at the images' size (0-based pixel centres) instead of the dataset's");
 }
 
 semloc::Camera parseCamera(const std::string& text) {

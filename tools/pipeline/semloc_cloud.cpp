@@ -15,6 +15,7 @@
 #include "semloc/error.hpp"
 #include "semloc/files.hpp"
 #include "semloc/manifest.hpp"
+#include "semloc/rgbd.hpp"
 #include "semloc/stage.hpp"
 
 namespace fs = std::filesystem;
@@ -60,11 +61,13 @@ int main(int argc, char** argv) {
         const ManifestFrame& mf = frames[i];
         if (!frame.empty() && mf.id != frame) continue;
         const FrameCloud fc = loadFrame(mf.cloud, m.camera);
-        if (camera && (camera->fx != fc.camera.fx || camera->fy != fc.camera.fy || camera->cx != fc.camera.cx ||
-                       camera->cy != fc.camera.cy))
-          if (!out_manifest.empty())
-            fail(mf.cloud, "frame '" + mf.id + "' has other intrinsics than the frames before it: a PCD manifest has one camera");
-        camera = fc.camera;
+        const Camera own = isImageSpec(mf.cloud) ? parseSourceSpec(mf.cloud).camera : m.camera;
+        if (camera && !out_manifest.empty() &&
+            (camera->fx != own.fx || camera->fy != own.fy || camera->cx != own.cx || camera->cy != own.cy ||
+             camera->width != own.width || camera->height != own.height))
+          fail(manifest_path, "frame '" + mf.id + "' has other intrinsics than the frames before it: a PCD manifest has one camera");
+        // the camera as the manifest gives it (scaled to the images' size at load, as a PCD frame's is)
+        camera = isImageSpec(mf.cloud) ? parseSourceSpec(mf.cloud).camera : m.camera;
         const fs::path pcd = dir / fileName(mf.id);
         const std::string tmp = pcd.string() + ".tmp";
         if (pcl::io::savePCDFileBinary(tmp, *fc.cloud) != 0) fail(tmp, "cannot write PCD");

@@ -34,6 +34,13 @@ std::string relativeTo(const fs::path& p, const std::string& dir) {
   return fs::absolute(p).lexically_normal().lexically_relative(fs::absolute(dir).lexically_normal()).string();
 }
 
+/// Intrinsics given for images of w x h (--camera): the size they hold at.
+Camera atSize(Camera c, int w, int h) {
+  c.width = w;
+  c.height = h;
+  return c;
+}
+
 Json cameraJson(const Camera& c) {
   return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}};
 }
@@ -386,7 +393,7 @@ ImportResult importNyuMat(const std::string& mat_path, int test_every, const Imp
   r.manifest = {{"semloc_manifest", 1},
                 {"name", o.name},
                 {"classes", classesJson(plan)},
-                {"camera", cameraJson(o.camera ? *o.camera : cam)},
+                {"camera", cameraJson(atSize(o.camera ? *o.camera : cam, static_cast<int>(W), static_cast<int>(H)))},
                 {"depth_encoding", {{"kind", "metres"}}},
                 {"sequences", seqs}};
   r.notes.push_back(std::to_string(instances.size()) + " scene types, " + std::to_string(test_scenes.size()) +
@@ -620,7 +627,10 @@ ImportResult importTum(const std::string& folder, const std::string& label, cons
                 {"classes", classesJson(plan)},
                 {"depth_encoding", {{"kind", "scale"}, {"depth_scale", 5000}}},
                 {"sequences", {{o.sequence.empty() ? "default" : o.sequence, list}}}};
-  if (o.camera) r.manifest["camera"] = cameraJson(*o.camera);
+  if (o.camera) {
+    const auto [w, h] = imageSize(frames.front().depth.string());
+    r.manifest["camera"] = cameraJson(atSize(*o.camera, w, h));
+  }
   return r;
 }
 
