@@ -28,6 +28,8 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
 find_path(LIBSVM_INCLUDE_DIR NAMES svm.h PATH_SUFFIXES libsvm REQUIRED)
 
@@ -36,18 +38,26 @@ file(GLOB CORE_SRCS
   ${SEMLOC_ROOT}/core/base/src/*.cpp ${SEMLOC_ROOT}/core/io/src/*.cpp ${SEMLOC_ROOT}/core/learn/src/*.cpp)
 list(APPEND CORE_SRCS ${SEMLOC_ROOT}/core/plugins/src/svm.cpp ${SEMLOC_ROOT}/core/plugins/src/knn.cpp
   ${SEMLOC_ROOT}/core/version.cpp)
+# stb_image (Debian libstb-dev's header, the code libstb.so is built from)
+# compiled here with ASan and the fuzzer's coverage, so that the image target
+# sees inside the decoder; not UBSan: stb's own undefined shifts are not ours.
+# libmatio and HDF5 are the system's (not instrumented).
+add_library(fuzzstb OBJECT stb_image_impl.c)
+target_include_directories(fuzzstb SYSTEM PRIVATE ${STB_INCLUDE_DIRS})
+target_compile_options(fuzzstb PRIVATE -fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
 add_library(fuzzcore OBJECT ${CORE_SRCS})
 target_include_directories(fuzzcore PUBLIC
   ${SEMLOC_ROOT}/core/base/include ${SEMLOC_ROOT}/core/io/include ${SEMLOC_ROOT}/core/learn/include)
-target_include_directories(fuzzcore SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS} ${LIBSVM_INCLUDE_DIR})
+target_include_directories(fuzzcore SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS} ${LIBSVM_INCLUDE_DIR}
+  ${STB_INCLUDE_DIRS} ${MATIO_INCLUDE_DIRS})
 target_compile_definitions(fuzzcore PUBLIC ${PCL_DEFINITIONS} ${HDF5_DEFINITIONS} SEMLOC_VERSION="fuzz")
 target_compile_options(fuzzcore PUBLIC -fsanitize=fuzzer-no-link ${SAN})
 target_link_libraries(fuzzcore PUBLIC ${PCL_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB
-  nlohmann_json::nlohmann_json TBB::tbb PkgConfig::XXHASH ${LIBSVM_LIBRARY})
+  nlohmann_json::nlohmann_json TBB::tbb PkgConfig::XXHASH ${LIBSVM_LIBRARY} ${MATIO_LINK_LIBRARIES})
 
-foreach(t pcd manifest csv h5 matrix)
+foreach(t pcd manifest csv h5 matrix image tum sun spec mat)
   add_executable(fuzz_${t} fuzz_${t}.cpp)
-  target_link_libraries(fuzz_${t} PRIVATE fuzzcore)
+  target_link_libraries(fuzz_${t} PRIVATE fuzzcore fuzzstb)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer ${SAN})
   target_compile_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
 endforeach()

@@ -29,6 +29,21 @@
 #define SEMLOC_FUZZ_ENTRY semloc_fuzz_matrix
 #include "fuzz_matrix.cpp"
 #undef SEMLOC_FUZZ_ENTRY
+#define SEMLOC_FUZZ_ENTRY semloc_fuzz_image
+#include "fuzz_image.cpp"
+#undef SEMLOC_FUZZ_ENTRY
+#define SEMLOC_FUZZ_ENTRY semloc_fuzz_tum
+#include "fuzz_tum.cpp"
+#undef SEMLOC_FUZZ_ENTRY
+#define SEMLOC_FUZZ_ENTRY semloc_fuzz_sun
+#include "fuzz_sun.cpp"
+#undef SEMLOC_FUZZ_ENTRY
+#define SEMLOC_FUZZ_ENTRY semloc_fuzz_spec
+#include "fuzz_spec.cpp"
+#undef SEMLOC_FUZZ_ENTRY
+#define SEMLOC_FUZZ_ENTRY semloc_fuzz_mat
+#include "fuzz_mat.cpp"
+#undef SEMLOC_FUZZ_ENTRY
 
 namespace {
 
@@ -65,3 +80,8 @@ TEST(FuzzReplay, Manifest) { replay("manifest", semloc_fuzz_manifest); }
 TEST(FuzzReplay, Csv) { replay("csv", semloc_fuzz_csv); }
 TEST(FuzzReplay, H5) { replay("h5", semloc_fuzz_h5); }
 TEST(FuzzReplay, Matrix) { replay("matrix", semloc_fuzz_matrix); }
+TEST(FuzzReplay, Image) { replay("image", semloc_fuzz_image); }
+TEST(FuzzReplay, Tum) { replay("tum", semloc_fuzz_tum); }
+TEST(FuzzReplay, Sun) { replay("sun", semloc_fuzz_sun); }
+TEST(FuzzReplay, Spec) { replay("spec", semloc_fuzz_spec); }
+TEST(FuzzReplay, Mat) { replay("mat", semloc_fuzz_mat); }
