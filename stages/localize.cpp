@@ -62,7 +62,8 @@ int main(int argc, char** argv) {
     if (!manifest_path.empty()) {
       if (sequence.empty()) throw Error("--manifest needs --sequence");
       if (!frames.empty()) throw Error("give frames on the command line or --manifest, not both");
-      for (const auto& f : loadManifest(manifest_path).sequence(sequence)) one(f.cloud);
+      const Manifest m = loadManifest(manifest_path);  // alive for the loop (a temporary's sequence() would dangle)
+      for (const auto& f : m.sequence(sequence)) one(f.cloud);
     } else if (!sequence.empty()) {
       throw Error("--sequence needs --manifest");
     } else if (!frames.empty()) {

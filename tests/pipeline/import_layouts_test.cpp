@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <sstream>
 
 #include "semloc/cloud.hpp"
 #include "semloc/manifest.hpp"
@@ -138,6 +139,16 @@ TEST_F(ImportLayouts, TumImportRunsToAReportWithNoPcdWrittenAndItsTimestampsReac
   EXPECT_EQ(s.prov.params.at("frame_order"), "timestamps of " + (runs / "predictions-test.h5").string());
   const auto by_manifest = semloc::readPredictions((runs / "smooth-hmm/predictions-test.h5").string());
   EXPECT_EQ(s.predictions.label, by_manifest.predictions.label) << "the same order as the manifest's timestamps";
+  // localize reads the image frames from the manifest and answers as classify did
+  const auto classified = semloc::readPredictions((runs / "predictions-test.h5").string());
+  r = run("cd " + dir_->path().string() + " && " + bin("localize") + " --model " + (runs / "model.h5").string() + " --manifest " + data +
+          " --sequence test 2>/dev/null");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  std::vector<int> labels;
+  std::istringstream lines(r.output);
+  for (std::string line; std::getline(lines, line);)
+    if (!line.empty() && line[0] == '{') labels.push_back(semloc::Json::parse(line).at("label").get<int>());
+  EXPECT_EQ(labels, std::vector<int>(classified.predictions.label.begin(), classified.predictions.label.end()));
   // and a gap restarts the filter from the artifact's timestamps alone
   r = run(bin("smooth") + " --predictions " + (runs / "predictions-test.h5").string() + " --model " +
           (runs / "model.h5").string() + " --method hmm --reset-gap 0.1 --out " + (dir_->path() / "reset.h5").string());

@@ -150,9 +150,9 @@ TEST(Manifest, SameCloudTwiceInOneSequenceIsAnError) {
 
 TEST(Manifest, UnknownKeysAreErrorsListingTheKnownOnes) {
   EXPECT_HAS(errorOf(goodWith(R"("sequences":)", R"("sequnces": {}, "sequences":)")),
-             "m.json: manifest: unknown key \"sequnces\" (known keys: semloc_manifest, name, classes, camera, sequences)");
+             "m.json: manifest: unknown key \"sequnces\" (known keys: semloc_manifest, name, classes, camera, depth_encoding, objects, sequences)");
   EXPECT_HAS(errorOf(goodWith(R"("label": "TO")", R"("lable": "TO")")),
-             "m.json: sequences.train[1]: unknown key \"lable\" (known keys: id, cloud, label, timestamp)");
+             "m.json: sequences.train[1]: unknown key \"lable\" (known keys: id, cloud, depth, color, mat, index, label, timestamp, camera, objects)");
 }
 
 TEST(Manifest, FrameTimestampIsAnOptionalNumber) {
