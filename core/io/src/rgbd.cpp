@@ -140,10 +140,14 @@ ImageFrameSource parseSourceSpec(const std::string& spec) {
     s.camera.fy = number(c, "fy", s.camera.fy, name, "camera");
     s.camera.cx = number(c, "cx", s.camera.cx, name, "camera");
     s.camera.cy = number(c, "cy", s.camera.cy, name, "camera");
-    s.camera.width = static_cast<int>(number(c, "width", s.camera.width, name, "camera"));
-    s.camera.height = static_cast<int>(number(c, "height", s.camera.height, name, "camera"));
-    if (!(s.camera.fx > 0) || !(s.camera.fy > 0) || s.camera.width <= 0 || s.camera.height <= 0)
+    const double w = number(c, "width", s.camera.width, name, "camera"), h = number(c, "height", s.camera.height, name, "camera");
+    if (!(s.camera.fx > 0) || !(s.camera.fy > 0) || !(w > 0) || !(h > 0))
       fail(name, "camera: fx, fy, width and height must be positive");
+    // as the manifest's cameraInt: a cast of a double beyond int's range is undefined
+    if (w != std::floor(w) || h != std::floor(h) || w > 1e6 || h > 1e6)
+      fail(name, "camera: width and height must be whole numbers of pixels (at most 1000000)");
+    s.camera.width = static_cast<int>(w);
+    s.camera.height = static_cast<int>(h);
   }
   return s;
 }
