@@ -127,15 +127,21 @@ std::string matString(const matvar_t* v, const std::string& file, const std::str
   const std::size_t n = elements(v);
   std::string s;
   if (n && !v->data) fail(file, field + ": character array without data");
+  // libmatio sizes the buffer by the data's own tag, which a damaged file can make disagree with the dims
+  auto held = [&](std::size_t width) {
+    if (n > v->nbytes / width) fail(file, field + ": " + dimsText(v) + " characters but " + std::to_string(v->nbytes) + " bytes");
+  };
   switch (v->data_type) {
     case MAT_T_UINT8:
     case MAT_T_INT8:
     case MAT_T_UTF8:
+      held(1);
       s.assign(static_cast<const char*>(v->data), n);
       break;
     case MAT_T_UINT16:
     case MAT_T_INT16:
     case MAT_T_UTF16: {
+      held(2);
       const auto* c = static_cast<const std::uint16_t*>(v->data);
       for (std::size_t i = 0; i < n; ++i) {
         const std::uint16_t u = c[i];
@@ -161,6 +167,8 @@ std::string matString(const matvar_t* v, const std::string& file, const std::str
 std::vector<std::string> cellStrings(matvar_t* v, const std::string& file, const std::string& field) {
   if (!v || v->class_type != MAT_C_CELL) fail(file, field + ": expected a cell array of strings");
   const std::size_t n = elements(v);
+  if (n && (!v->data || n > v->nbytes / sizeof(matvar_t*)))
+    fail(file, field + ": " + dimsText(v) + " cells but " + std::to_string(v->nbytes) + " bytes of them");
   std::vector<std::string> out;
   for (std::size_t i = 0; i < n; ++i) {
     matvar_t* c = Mat_VarGetCell(v, static_cast<int>(i));
@@ -175,10 +183,12 @@ std::vector<std::string> cellStrings(matvar_t* v, const std::string& file, const
 std::vector<double> matNumbers(const matvar_t* v, const std::string& file, const std::string& field) {
   if (!v) fail(file, field + ": missing");
   const std::size_t n = elements(v);
-  std::vector<double> out(n);
+  std::vector<double> out;
   if (n && !v->data) fail(file, field + ": numeric array without data");
   if (v->isComplex) fail(file, field + ": complex values");
   auto copy = [&](auto* p) {
+    if (n > v->nbytes / sizeof(*p)) fail(file, field + ": " + dimsText(v) + " values but " + std::to_string(v->nbytes) + " bytes");
+    out.resize(n);
     for (std::size_t i = 0; i < n; ++i) out[i] = static_cast<double>(p[i]);
   };
   switch (v->class_type) {
@@ -208,6 +218,8 @@ std::vector<double> matNumbers(const matvar_t* v, const std::string& file, const
 
 matvar_t* field(matvar_t* s, const char* name, const std::string& file, const std::string& where) {
   if (!s || s->class_type != MAT_C_STRUCT) fail(file, where + ": expected a struct");
+  // libmatio 1.5.23 can return a damaged struct with fields but no names, and strcmp's a null name
+  if (Mat_VarGetNumberOfFields(s) > 0 && !Mat_VarGetStructFieldnames(s)) fail(file, where + ": a struct whose fields have no names");
   matvar_t* f = Mat_VarGetStructFieldByName(s, name, 0);
   if (!f) fail(file, where + ": has no field '" + name + "'");
   return f;
