@@ -22,6 +22,8 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 # images of RGB-D datasets (PNG 8/16-bit, JPEG, PGM/PPM): Debian libstb-dev
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+# JPEG colour images as libjpeg-based readers decode them: Debian libturbojpeg0-dev
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 # MATLAB .mat files (v5, and v7.3 = HDF5) of the dataset importers: Debian libmatio-dev
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)

@@ -46,7 +46,7 @@ target_link_libraries(semloc_libsvm INTERFACE ${LIBSVM_LIBRARY})
 
 semloc_layer(base PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS TBB::tbb PkgConfig::XXHASH)
 target_compile_definitions(semloc_base PUBLIC SEMLOC_VERSION="${PROJECT_VERSION}")
-semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5 PRIVATE_LIBS ZLIB::ZLIB PkgConfig::STB PkgConfig::MATIO)
+semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5 PRIVATE_LIBS ZLIB::ZLIB PkgConfig::STB PkgConfig::TURBOJPEG PkgConfig::MATIO)
 semloc_layer(geometry LAYERS io base)
 # The pair-feature loops: vectorized (-O3; sqrt without errno; selects
 # if-converted, as no FP trap is enabled) and with no fused multiply-add (the

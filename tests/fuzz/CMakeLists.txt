@@ -30,6 +30,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)  # JPEG (system build, not instrumented)
 find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
 find_path(LIBSVM_INCLUDE_DIR NAMES svm.h PATH_SUFFIXES libsvm REQUIRED)
 
@@ -49,11 +50,11 @@ add_library(fuzzcore OBJECT ${CORE_SRCS})
 target_include_directories(fuzzcore PUBLIC
   ${SEMLOC_ROOT}/core/base/include ${SEMLOC_ROOT}/core/io/include ${SEMLOC_ROOT}/core/learn/include)
 target_include_directories(fuzzcore SYSTEM PUBLIC ${PCL_INCLUDE_DIRS} ${HDF5_INCLUDE_DIRS} ${LIBSVM_INCLUDE_DIR}
-  ${STB_INCLUDE_DIRS} ${MATIO_INCLUDE_DIRS})
+  ${STB_INCLUDE_DIRS} ${MATIO_INCLUDE_DIRS} ${TURBOJPEG_INCLUDE_DIRS})
 target_compile_definitions(fuzzcore PUBLIC ${PCL_DEFINITIONS} ${HDF5_DEFINITIONS} SEMLOC_VERSION="fuzz")
 target_compile_options(fuzzcore PUBLIC -fsanitize=fuzzer-no-link ${SAN})
 target_link_libraries(fuzzcore PUBLIC ${PCL_LIBRARIES} ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARIES} ZLIB::ZLIB
-  nlohmann_json::nlohmann_json TBB::tbb PkgConfig::XXHASH ${LIBSVM_LIBRARY} ${MATIO_LINK_LIBRARIES})
+  nlohmann_json::nlohmann_json TBB::tbb PkgConfig::XXHASH ${LIBSVM_LIBRARY} ${MATIO_LINK_LIBRARIES} ${TURBOJPEG_LINK_LIBRARIES})
 
 foreach(t pcd manifest csv h5 matrix image tum sun spec mat)
   add_executable(fuzz_${t} fuzz_${t}.cpp)

@@ -2,6 +2,7 @@
 
 #include <hdf5.h>
 #include <stb_image.h>
+#include <turbojpeg.h>
 
 #include <cctype>
 #include <cmath>
@@ -205,12 +206,46 @@ Image16 decodePnm(const std::string& bytes, const std::string& name) {
   return im;
 }
 
+/// JPEG through libjpeg-turbo (Debian libturbojpeg0-dev) with libjpeg's
+/// default decoding (accurate integer IDCT, smooth chroma upsampling): the
+/// colours libjpeg-based readers (Open3D, PIL, OpenCV) give, to the level;
+/// stb's own decoder differs from them by a few levels.
+Image16 decodeJpeg(const std::string& bytes, const std::string& name) {
+  struct Handle {
+    tjhandle h = tjInitDecompress();
+    ~Handle() {
+      if (h) tjDestroy(h);
+    }
+  } t;
+  if (!t.h) fail(name, "cannot start the JPEG decoder");
+  auto* buf = reinterpret_cast<unsigned char*>(const_cast<char*>(bytes.data()));
+  const auto len = static_cast<unsigned long>(bytes.size());
+  int w = 0, h = 0, subsamp = 0, colorspace = 0;
+  if (tjDecompressHeader3(t.h, buf, len, &w, &h, &subsamp, &colorspace) != 0)
+    fail(name, std::string("cannot decode as a JPEG: ") + tjGetErrorStr2(t.h));
+  if (w <= 0 || h <= 0 || static_cast<long long>(w) * h > (1LL << 26))
+    fail(name, "image of " + std::to_string(w) + " x " + std::to_string(h) + " pixels: semloc reads at most 2^26 pixels");
+  std::vector<unsigned char> rgb(static_cast<std::size_t>(w) * h * 3);
+  if (tjDecompress2(t.h, buf, len, rgb.data(), w, 0, h, TJPF_RGB, TJFLAG_ACCURATEDCT) != 0 &&
+      tjGetErrorCode(t.h) == TJERR_FATAL)
+    fail(name, std::string("cannot decode JPEG: ") + tjGetErrorStr2(t.h));
+  Image16 im;
+  im.width = w;
+  im.height = h;
+  im.channels = 3;
+  im.data.assign(rgb.begin(), rgb.end());
+  return im;
+}
+
 }  // namespace
 
 Image16 decodeImage(const std::string& bytes, const std::string& name) {
   if (bytes.size() >= 3 && bytes[0] == 'P' && (bytes[1] == '5' || bytes[1] == '6') &&
       std::isspace(static_cast<unsigned char>(bytes[2])))
     return decodePnm(bytes, name);
+  if (bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xFF && static_cast<unsigned char>(bytes[1]) == 0xD8 &&
+      static_cast<unsigned char>(bytes[2]) == 0xFF)
+    return decodeJpeg(bytes, name);
   if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) fail(name, "image file too large");
   const auto* buf = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int len = static_cast<int>(bytes.size());

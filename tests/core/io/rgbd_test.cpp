@@ -97,6 +97,22 @@ TEST(Images, PnmIsReadByItsDefinition) {
             std::string::npos);
 }
 
+TEST(Images, JpegAndPngOfTheRealSampleFrames) {
+  const std::string o = semloc::test::sourceDir() + "/tests/data/rgbd/open3d/";
+  const auto jpg = semloc::readImage(o + "SUN_color.jpg");  // libjpeg-turbo
+  EXPECT_EQ(jpg.width, 640);
+  EXPECT_EQ(jpg.height, 480);
+  EXPECT_EQ(jpg.channels, 3);
+  EXPECT_FALSE(jpg.sixteen_bit);
+  const auto png = semloc::readImage(o + "TUM_depth.png");  // stb
+  EXPECT_EQ(png.channels, 1);
+  EXPECT_TRUE(png.sixteen_bit);
+  EXPECT_EQ(semloc::imageSize(o + "NYU_depth.pgm"), std::make_pair(640, 480));
+  const std::string bytes = semloc::test::readText(o + "SUN_color.jpg");
+  EXPECT_NE(errorOf([&] { semloc::decodeImage(bytes.substr(0, 300), "cut.jpg"); }).find("cut.jpg: cannot decode"),
+            std::string::npos);
+}
+
 TEST(BackProject, PinholeAsPclAndOpenNi) {
   semloc::Camera cam;
   cam.fx = 500;

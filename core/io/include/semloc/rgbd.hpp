@@ -6,8 +6,9 @@
 // (the camera frame of PCL/OpenNI: x right, y down, z forward), NaN where the
 // sensor gave no reading or z is outside the depth range, colour from the same
 // pixel of the colour image (depth and colour registered). Images are decoded
-// by stb_image (Debian libstb): PNG 8/16-bit, JPEG; binary PGM/PPM 8/16-bit
-// are read by the format's definition here (stb 2.27 misreads 16-bit PNM).
+// by stb_image (Debian libstb): PNG 8/16-bit; JPEG by libjpeg-turbo (the
+// colours of libjpeg-based readers); binary PGM/PPM 8/16-bit by the format's
+// definition here (stb 2.27 misreads 16-bit PNM).
 //
 // In a manifest (docs/manifest.md) an image frame names "depth" and "color"
 // files (or "mat" and "index"); the dataset's "depth_encoding" says how a
