@@ -6,7 +6,10 @@
 // tests/data/rgbd, and the ratio image / PCD in the same run. A measurement:
 // nothing is asserted.
 //
-//   bench-frames [--data tests/data/rgbd] [--repeat 30] [--work DIR]
+//   bench-frames [--data tests/data/rgbd] [--repeat 30] [--work DIR] [--mat nyu.mat]
+//
+// --mat adds a row for frame 0 of a MATLAB v7.3 file in NYU's labelled layout
+// (depths in metres, images), read by hyperslab as the stages read it.
 #include <CLI/CLI.hpp>
 #include <pcl/io/pcd_io.h>
 
@@ -39,18 +42,20 @@ double medianMs(const std::string& spec, int repeat) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string data = SEMLOC_SOURCE_DIR "/tests/data/rgbd", work;
+  std::string data = SEMLOC_SOURCE_DIR "/tests/data/rgbd", work, mat;
   int repeat = 30;
   CLI::App app{"bench-frames: read + cloud per frame, image pair vs PCD copy (median ms, one thread)", "bench-frames"};
   app.add_option("--data", data, "the real sample frames (tests/data/rgbd)")->capture_default_str();
   app.add_option("--repeat", repeat, "reads per frame and format")->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--work", work, "folder for the PCD copies (default: a temporary one)");
+  app.add_option("--mat", mat, "also time frame 0 of this v7.3 .mat (NYU's labelled layout)");
   CLI11_PARSE(app, argc, argv);
   if (work.empty()) work = (fs::temp_directory_path() / ("bench-frames-" + std::to_string(::getpid()))).string();
   fs::create_directories(work);
   struct Sample {
     std::string name, depth, color;
     semloc::DepthEncoding enc;
+    std::string mat = "";
   };
   semloc::DepthEncoding tum, sun, nyu, mm;
   tum.depth_scale = 5000;
@@ -63,18 +68,24 @@ int main(int argc, char** argv) {
       {"SUN (PNG 16 + JPEG)", o + "SUN_depth.png", o + "SUN_color.jpg", sun},
       {"NYU raw (PGM 16 + PPM)", o + "NYU_depth.pgm", o + "NYU_color.ppm", nyu},
       {"NYU mm (PNG 16 + JPEG)", n + "depth/sync_depth_00000.png", n + "rgb/rgb_00000.jpg", mm}};
+  std::vector<Sample> all = samples;
+  semloc::DepthEncoding metres;
+  metres.kind = "metres";
+  if (!mat.empty()) all.push_back({"NYU labelled .mat (v7.3) frame", "", "", metres, mat});
   std::printf("| frame (640 x 480) | image pair ms | PCD binary ms | PCD binary_compressed ms | image / binary | image / compressed |\n");
   std::printf("|---|---:|---:|---:|---:|---:|\n");
   double sum_ratio = 0;
-  for (const auto& s : samples) {
+  for (const auto& s : all) {
     semloc::ImageFrameSource src;
     src.depth = s.depth;
     src.color = s.color;
+    src.mat = s.mat;
+    src.index = s.mat.empty() ? -1 : 0;
     src.encoding = s.enc;
     const std::string spec = semloc::sourceSpec(src);
     const auto f = semloc::loadFrame(spec);
-    const std::string bin = work + "/" + fs::path(s.depth).stem().string() + "_binary.pcd";
-    const std::string cmp = work + "/" + fs::path(s.depth).stem().string() + "_compressed.pcd";
+    const std::string stem = fs::path(src.file()).stem().string();
+    const std::string bin = work + "/" + stem + "_binary.pcd", cmp = work + "/" + stem + "_compressed.pcd";
     pcl::io::savePCDFileBinary(bin, *f.cloud);
     pcl::io::savePCDFileBinaryCompressed(cmp, *f.cloud);
     medianMs(spec, 2);  // warm the page cache
@@ -82,7 +93,7 @@ int main(int argc, char** argv) {
     sum_ratio += ti / tc;
     std::printf("| %s | %.1f | %.1f | %.1f | %.2f | %.2f |\n", s.name.c_str(), ti, tb, tc, ti / tb, ti / tc);
   }
-  std::printf("\nmean image / binary_compressed ratio: %.2f (%d reads each, median)\n", sum_ratio / samples.size(), repeat);
+  std::printf("\nmean image / binary_compressed ratio: %.2f (%d reads each, median)\n", sum_ratio / all.size(), repeat);
   fs::remove_all(work);
   return 0;
 }
