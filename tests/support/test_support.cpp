@@ -1,5 +1,6 @@
 #include "test_support.hpp"
 
+#include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -106,6 +107,16 @@ std::string xmlProblem(const std::string& s) {
     stack.push_back(tag.substr(0, tag.find_first_of(" \t\n")));
   }
   if (!stack.empty()) return "unclosed <" + stack.back() + ">";
+  return "";
+}
+
+std::string errorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "no error thrown";
   return "";
 }
 

@@ -2,6 +2,7 @@
 // Helpers shared by the tests: temp folders, running the real executables,
 // the real Kinect frames.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -52,5 +53,7 @@ std::vector<std::string> stagesPlanned(const std::string& make_dry_run_output);
 std::vector<std::string> treeDifferences(const fs::path& a, const fs::path& b);
 /// Occurrences of `what` in `s`.
 std::size_t countOf(const std::string& s, const std::string& what);
+/// The message of the exception f throws; "" and a test failure if it throws none.
+std::string errorOf(const std::function<void()>& f);
 
 }  // namespace semloc::test

@@ -40,6 +40,7 @@
 #include "semloc/error.hpp"
 #include "semloc/files.hpp"
 #include "semloc/manifest.hpp"
+#include "semloc/matwrite.hpp"
 
 namespace fs = std::filesystem;
 using semloc::fail;
@@ -109,17 +110,7 @@ std::string stamp(double t) {
   return s.str();
 }
 
-// --- matio writing helpers (the variables are freed by their parents)
-matvar_t* matString(const std::string& s) {
-  std::size_t dims[2] = {1, s.size()};
-  return Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, dims, const_cast<char*>(s.data()), 0);
-}
-matvar_t* matCell(const char* name, const std::vector<std::string>& v, bool row) {
-  std::size_t dims[2] = {row ? 1 : v.size(), row ? v.size() : 1};
-  matvar_t* c = Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
-  for (std::size_t i = 0; i < v.size(); ++i) Mat_VarSetCell(c, static_cast<int>(i), matString(v[i]));
-  return c;
-}
+using semloc::mat::cellOfStrings;
 void writeVar(mat_t* mat, matvar_t* v, const std::string& file) {
   if (!v || Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE) != 0) fail(file, "cannot write a .mat variable");
   Mat_VarFree(v);
@@ -239,8 +230,8 @@ int main(int argc, char** argv) {
       std::size_t id[4] = {H, W, 3, N}, dd[3] = {H, W, N};
       writeVar(mat, Mat_VarCreate("images", MAT_C_UINT8, MAT_T_UINT8, 4, id, images.data(), 0), tmp);
       writeVar(mat, Mat_VarCreate("depths", MAT_C_SINGLE, MAT_T_SINGLE, 3, dd, depths.data(), 0), tmp);
-      writeVar(mat, matCell("sceneTypes", types, false), tmp);
-      writeVar(mat, matCell("scenes", scenes, false), tmp);
+      writeVar(mat, cellOfStrings("sceneTypes", types, false), tmp);
+      writeVar(mat, cellOfStrings("scenes", scenes, false), tmp);
       Mat_Close(mat);
       fs::rename(tmp, file);
       written = N;
@@ -283,8 +274,8 @@ int main(int argc, char** argv) {
         }
         const char* info_fields[] = {"visualPath", "depthPath", "class", "objectAppearance"};
         matvar_t* info = Mat_VarCreateStruct(nullptr, 2, one, info_fields, 4);
-        Mat_VarSetStructFieldByName(info, "visualPath", 0, matCell(nullptr, vpath, false));
-        Mat_VarSetStructFieldByName(info, "depthPath", 0, matCell(nullptr, dpath, false));
+        Mat_VarSetStructFieldByName(info, "visualPath", 0, cellOfStrings(nullptr, vpath, false));
+        Mat_VarSetStructFieldByName(info, "depthPath", 0, cellOfStrings(nullptr, dpath, false));
         std::size_t cd[2] = {cls.size(), 1}, od[2] = {8, frames.size()};
         Mat_VarSetStructFieldByName(info, "class", 0,
                                     Mat_VarCreate(nullptr, MAT_C_UINT8, MAT_T_UINT8, 2, cd, cls.data(), 0));
@@ -292,8 +283,8 @@ int main(int argc, char** argv) {
                                     Mat_VarCreate(nullptr, MAT_C_UINT8, MAT_T_UINT8, 2, od, obj.data(), 0));
         Mat_VarSetStructFieldByName(conf, p == 0 ? "trainingInfo" : "testInfo", 0, info);
       }
-      Mat_VarSetStructFieldByName(conf, "labelClasses", 0, matCell(nullptr, class_names, true));
-      Mat_VarSetStructFieldByName(conf, "labelObjects", 0, matCell(nullptr, objects, true));
+      Mat_VarSetStructFieldByName(conf, "labelClasses", 0, cellOfStrings(nullptr, class_names, true));
+      Mat_VarSetStructFieldByName(conf, "labelObjects", 0, cellOfStrings(nullptr, objects, true));
       writeVar(mat, conf, tmp);
       Mat_Close(mat);
       fs::rename(tmp, file);

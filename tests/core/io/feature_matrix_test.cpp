@@ -19,17 +19,7 @@ using namespace semloc;
 
 namespace {
 
-/// The message of the semloc::Error f throws ("" and a failure if none).
-template <class F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  ADD_FAILURE() << "no error thrown";
-  return "";
-}
+using semloc::test::errorOf;
 
 #define EXPECT_ERROR(expr, text)                                          \
   do {                                                                    \

@@ -9,6 +9,7 @@
 #include "semloc/error.hpp"
 #include "semloc/importers.hpp"
 #include "semloc/manifest.hpp"
+#include "semloc/matwrite.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -19,14 +20,7 @@ using semloc::Json;
 using semloc::test::TempDir;
 using semloc::test::writeText;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using semloc::test::errorOf;
 
 /// A 2 x 2 16-bit PGM (any bytes: the importers do not decode images).
 void touchImage(const std::string& p) {
@@ -157,16 +151,7 @@ TEST(Sun, FoldersIntrinsicsAndScenes) {
 }
 
 // ------------------------------------------------------------------ .mat writers
-matvar_t* matString(const std::string& s) {
-  std::size_t dims[2] = {1, s.size()};
-  return Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, dims, const_cast<char*>(s.data()), 0);
-}
-matvar_t* matCell(const char* name, const std::vector<std::string>& v, bool row) {
-  std::size_t dims[2] = {row ? 1 : v.size(), row ? v.size() : 1};
-  matvar_t* c = Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
-  for (std::size_t i = 0; i < v.size(); ++i) Mat_VarSetCell(c, static_cast<int>(i), matString(v[i]));
-  return c;
-}
+using semloc::mat::cellOfStrings;
 
 /// The ImageCLEF 2014 Configuration struct, as the challenge's .mat holds it.
 void writeClefMat(const std::string& file, mat_ft version, std::vector<std::uint8_t> cls, std::size_t obj_rows = 8) {
@@ -188,8 +173,8 @@ void writeClefMat(const std::string& file, mat_ft version, std::vector<std::uint
     }
     const char* f[] = {"visualPath", "depthPath", "class", "objectAppearance"};
     matvar_t* info = Mat_VarCreateStruct(nullptr, 2, one, f, 4);
-    Mat_VarSetStructFieldByName(info, "visualPath", 0, matCell(nullptr, vp, false));
-    Mat_VarSetStructFieldByName(info, "depthPath", 0, matCell(nullptr, dp, false));
+    Mat_VarSetStructFieldByName(info, "visualPath", 0, cellOfStrings(nullptr, vp, false));
+    Mat_VarSetStructFieldByName(info, "depthPath", 0, cellOfStrings(nullptr, dp, false));
     std::size_t cd[2] = {1, n}, od[2] = {obj_rows, n};
     Mat_VarSetStructFieldByName(info, "class", 0, Mat_VarCreate(nullptr, MAT_C_UINT8, MAT_T_UINT8, 2, cd, cls.data(), 0));
     Mat_VarSetStructFieldByName(info, "objectAppearance", 0,
@@ -197,12 +182,12 @@ void writeClefMat(const std::string& file, mat_ft version, std::vector<std::uint
     Mat_VarSetStructFieldByName(conf, part ? "testInfo" : "trainingInfo", 0, info);
   }
   Mat_VarSetStructFieldByName(conf, "labelClasses", 0,
-                              matCell(nullptr,
+                              cellOfStrings(nullptr,
                                       {"Corridor", "HallEntrance", "ProfessorRoom", "StudentsRoom", "TechnicalRoom",
                                        "Toilet", "Secretary", "Videoconference", "Warehouse", "ElevatorArea"},
                                       true));
   Mat_VarSetStructFieldByName(conf, "labelObjects", 0,
-                              matCell(nullptr, {"Extinguisher", "Chair", "Printer", "Bookshelf", "Urinal", "Trash", "Phone", "Fridge"}, true));
+                              cellOfStrings(nullptr, {"Extinguisher", "Chair", "Printer", "Bookshelf", "Urinal", "Trash", "Phone", "Fridge"}, true));
   ASSERT_EQ(Mat_VarWrite(mat, conf, MAT_COMPRESSION_NONE), 0);
   Mat_VarFree(conf);
   Mat_Close(mat);
@@ -273,7 +258,7 @@ void writeNyuMat(const std::string& file, mat_ft version, const std::vector<std:
   std::size_t dd[3] = {H, W, N}, id[4] = {H, W, 3, N};
   for (matvar_t* v : {Mat_VarCreate("images", MAT_C_UINT8, MAT_T_UINT8, 4, id, images.data(), 0),
                       Mat_VarCreate("depths", MAT_C_SINGLE, MAT_T_SINGLE, 3, dd, depths.data(), 0),
-                      matCell("sceneTypes", types, false), matCell("scenes", scenes, false)}) {
+                      cellOfStrings("sceneTypes", types, false), cellOfStrings("scenes", scenes, false)}) {
     ASSERT_EQ(Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE), 0);
     Mat_VarFree(v);
   }

@@ -18,14 +18,7 @@ using semloc::DepthEncoding;
 using semloc::test::TempDir;
 using semloc::test::writeText;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const std::exception& e) {
-    return e.what();
-  }
-  return "";
-}
+using semloc::test::errorOf;
 
 /// A binary PGM (16-bit big-endian as the format says, or byte-swapped) / PPM.
 std::string pgm16(int w, int h, const std::vector<std::uint16_t>& v, bool little_endian = false) {

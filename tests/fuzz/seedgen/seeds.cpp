@@ -2,7 +2,7 @@
 // (.mat v5 and v7.3 files in the ImageCLEF 2014 and NYU Depth v2 layouts, via
 // libmatio, as importers_test.cpp writes them), into tests/fuzz/corpus/:
 //
-//   g++ -std=c++20 -O1 tests/fuzz/seedgen/seeds.cpp -o /tmp/seeds $(pkg-config --cflags --libs stb matio)
+//   g++ -std=c++20 -O1 -Icore/io/include tests/fuzz/seedgen/seeds.cpp -o /tmp/seeds $(pkg-config --cflags --libs stb matio)
 //   /tmp/seeds tests/fuzz/corpus
 //
 // The frame names the ImageCLEF seeds give are files that fuzz_mat.cpp puts
@@ -10,6 +10,8 @@
 #define STB_IMAGE_WRITE_IMPLEMENTATION
 #include <matio.h>
 #include <stb_image_write.h>
+
+#include "semloc/matwrite.hpp"
 
 #include <cstdint>
 #include <cstdio>
@@ -34,16 +36,8 @@ void jpeg(const std::string& name, int w, int h, int ch, int quality) {
   check(stbi_write_jpg((dir + "/image/" + name).c_str(), w, h, ch, px.data(), quality) != 0, name);
 }
 
-matvar_t* str(const std::string& s) {
-  std::size_t dims[2] = {1, s.size()};
-  return Mat_VarCreate(nullptr, MAT_C_CHAR, MAT_T_UINT8, 2, dims, const_cast<char*>(s.data()), 0);
-}
-matvar_t* cell(const char* name, const std::vector<std::string>& v, bool row) {
-  std::size_t dims[2] = {row ? 1 : v.size(), row ? v.size() : 1};
-  matvar_t* c = Mat_VarCreate(name, MAT_C_CELL, MAT_T_CELL, 2, dims, nullptr, 0);
-  for (std::size_t i = 0; i < v.size(); ++i) Mat_VarSetCell(c, static_cast<int>(i), str(v[i]));
-  return c;
-}
+using semloc::mat::cellOfStrings;
+matvar_t* cell(const char* name, const std::vector<std::string>& v, bool row) { return cellOfStrings(name, v, row); }
 
 /// ImageCLEF 2014's Configuration: a training part of 3 frames and a
 /// validation part of 2, 10 classes (or the first 3: a v7.3 file of 10 is
