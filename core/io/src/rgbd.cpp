@@ -6,6 +6,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -237,6 +238,24 @@ Image16 decodeJpeg(const std::string& bytes, const std::string& name) {
   return im;
 }
 
+/// A PNG's chunks must lie within the file before stb reads it: stb 2.27
+/// grows its IDAT buffer to a chunk's claimed length before it checks that
+/// the bytes are there (a 110-byte file asked for 2 GiB; fuzz finding image-1).
+void checkPngChunks(const std::string& bytes, const std::string& name) {
+  std::size_t pos = 8;  // after the signature
+  while (pos < bytes.size()) {
+    if (bytes.size() - pos < 12) fail(name, "PNG truncated inside a chunk header at byte " + std::to_string(pos));
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + pos);
+    const std::size_t len = (std::size_t(p[0]) << 24) | (std::size_t(p[1]) << 16) | (std::size_t(p[2]) << 8) | p[3];
+    if (len > bytes.size() - pos - 12)
+      fail(name, "PNG chunk at byte " + std::to_string(pos) + " claims " + std::to_string(len) + " bytes, the file has " +
+                     std::to_string(bytes.size() - pos - 12) + " left");
+    if (std::memcmp(p + 4, "IEND", 4) == 0) return;
+    pos += 12 + len;
+  }
+  fail(name, "PNG without an IEND chunk (truncated)");
+}
+
 }  // namespace
 
 Image16 decodeImage(const std::string& bytes, const std::string& name) {
@@ -246,6 +265,7 @@ Image16 decodeImage(const std::string& bytes, const std::string& name) {
   if (bytes.size() >= 3 && static_cast<unsigned char>(bytes[0]) == 0xFF && static_cast<unsigned char>(bytes[1]) == 0xD8 &&
       static_cast<unsigned char>(bytes[2]) == 0xFF)
     return decodeJpeg(bytes, name);
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0) checkPngChunks(bytes, name);
   if (bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) fail(name, "image file too large");
   const auto* buf = reinterpret_cast<const stbi_uc*>(bytes.data());
   const int len = static_cast<int>(bytes.size());

@@ -104,6 +104,12 @@ TEST(Images, JpegAndPngOfTheRealSampleFrames) {
   const std::string bytes = semloc::test::readText(o + "SUN_color.jpg");
   EXPECT_NE(errorOf([&] { semloc::decodeImage(bytes.substr(0, 300), "cut.jpg"); }).find("cut.jpg: cannot decode"),
             std::string::npos);
+  // a PNG chunk claiming more than the file holds is refused before stb allocates for it
+  const std::string png_bytes = semloc::test::readText(semloc::test::sourceDir() + "/tests/fuzz/corpus/image/regress-png-idat-claims-2gib");
+  EXPECT_NE(errorOf([&] { semloc::decodeImage(png_bytes, "x.png"); }).find("x.png: PNG chunk at byte"), std::string::npos);
+  const std::string tum = semloc::test::readText(o + "TUM_color.png");
+  EXPECT_NE(errorOf([&] { semloc::decodeImage(tum.substr(0, tum.size() - 20), "t.png"); }).find("t.png: PNG"),
+            std::string::npos);
 }
 
 TEST(BackProject, PinholeAsPclAndOpenNi) {
