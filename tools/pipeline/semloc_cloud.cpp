@@ -61,13 +61,11 @@ int main(int argc, char** argv) {
         const ManifestFrame& mf = frames[i];
         if (!frame.empty() && mf.id != frame) continue;
         const FrameCloud fc = loadFrame(mf.cloud, m.camera);
-        const Camera own = isImageSpec(mf.cloud) ? parseSourceSpec(mf.cloud).camera : m.camera;
-        if (camera && !out_manifest.empty() &&
-            (camera->fx != own.fx || camera->fy != own.fy || camera->cx != own.cx || camera->cy != own.cy ||
-             camera->width != own.width || camera->height != own.height))
-          fail(manifest_path, "frame '" + mf.id + "' has other intrinsics than the frames before it: a PCD manifest has one camera");
         // the camera as the manifest gives it (scaled to the images' size at load, as a PCD frame's is)
-        camera = isImageSpec(mf.cloud) ? parseSourceSpec(mf.cloud).camera : m.camera;
+        const Camera own = isImageSpec(mf.cloud) ? parseSourceSpec(mf.cloud).camera : m.camera;
+        if (camera && !out_manifest.empty() && cameraJson(*camera) != cameraJson(own))
+          fail(manifest_path, "frame '" + mf.id + "' has other intrinsics than the frames before it: a PCD manifest has one camera");
+        camera = own;
         const fs::path pcd = dir / fileName(mf.id);
         const std::string tmp = pcd.string() + ".tmp";
         if (pcl::io::savePCDFileBinary(tmp, *fc.cloud) != 0) fail(tmp, "cannot write PCD");
@@ -84,8 +82,7 @@ int main(int argc, char** argv) {
       Json out = in;
       out.erase("depth_encoding");
       out["sequences"] = seqs;
-      out["camera"] = {{"fx", camera->fx}, {"fy", camera->fy},       {"cx", camera->cx},
-                       {"cy", camera->cy}, {"width", camera->width}, {"height", camera->height}};
+      out["camera"] = cameraJson(*camera);
       writeFileAtomic(out_manifest, out.dump(2) + "\n");
       loadManifest(out_manifest);
     }

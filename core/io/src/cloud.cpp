@@ -27,6 +27,49 @@ Camera Camera::scaledTo(int w, int h) const {
   return c;
 }
 
+namespace {
+
+double cameraNumber(const Json& c, const char* key, double def, const std::string& path, const std::string& where) {
+  if (!c.contains(key)) return def;
+  const Json& v = c.at(key);
+  if (!v.is_number()) fail(path, where + ": \"" + key + "\" must be a number");
+  return v.get<double>();
+}
+
+int cameraInt(const Json& c, const char* key, int def, const std::string& path, const std::string& where) {
+  if (!c.contains(key)) return def;
+  const Json& v = c.at(key);
+  if (!v.is_number()) fail(path, where + ": \"" + key + "\" must be a number");
+  const double d = v.get<double>();
+  if (d <= 0) fail(path, where + ": fx, fy, width and height must be positive");
+  if (d != std::floor(d) || d > 1e6)
+    fail(path, where + ": \"" + key + "\" must be a whole number of pixels (at most 1000000)");
+  return static_cast<int>(d);
+}
+
+}  // namespace
+
+Camera cameraFromJson(const Json& j, Camera c, const std::string& path, const std::string& where) {
+  if (!j.is_object()) fail(path, "\"" + where + "\" must be an object");
+  for (const auto& [k, _] : j.items())
+    if (k != "fx" && k != "fy" && k != "cx" && k != "cy" && k != "width" && k != "height")
+      fail(path, where + ": unknown key \"" + k + "\" (known keys: fx, fy, cx, cy, width, height)");
+  c.fx = cameraNumber(j, "fx", c.fx, path, where);
+  c.fy = cameraNumber(j, "fy", c.fy, path, where);
+  c.cx = cameraNumber(j, "cx", c.cx, path, where);
+  c.cy = cameraNumber(j, "cy", c.cy, path, where);
+  c.width = cameraInt(j, "width", c.width, path, where);
+  c.height = cameraInt(j, "height", c.height, path, where);
+  if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
+      !std::isfinite(c.cy))
+    fail(path, where + ": fx and fy must be positive, and fx, fy, cx, cy finite");
+  return c;
+}
+
+Json cameraJson(const Camera& c) {
+  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}};
+}
+
 FrameCloud loadFrame(const std::string& path, const Camera& camera) {
   if (isImageSpec(path)) return loadImageFrame(parseSourceSpec(path));
   if (!std::filesystem::exists(path)) fail(path, "no such point cloud file");

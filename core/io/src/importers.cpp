@@ -41,9 +41,6 @@ Camera atSize(Camera c, int w, int h) {
   return c;
 }
 
-Json cameraJson(const Camera& c) {
-  return {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}};
-}
 
 /// Classes of the manifest: the options' list, or the dataset's (code, name) in
 /// their order. `used` are the codes the frames carry; unlisted ones are

@@ -87,42 +87,6 @@ void onlyKnownKeys(const Json& obj, const std::vector<std::string>& known, const
       fail(path, where + ": unknown key \"" + k + "\" (known keys: " + joined(known) + ")");
 }
 
-double cameraNumber(const Json& c, const char* key, double def, const std::string& path, const std::string& where) {
-  if (!c.contains(key)) return def;
-  const Json& v = c.at(key);
-  if (!v.is_number()) fail(path, where + ": \"" + key + "\" must be a number");
-  return v.get<double>();
-}
-
-int cameraInt(const Json& c, const char* key, int def, const std::string& path, const std::string& where) {
-  if (!c.contains(key)) return def;
-  const Json& v = c.at(key);
-  if (!v.is_number()) fail(path, where + ": \"" + key + "\" must be a number");
-  const double d = v.get<double>();
-  if (d <= 0) fail(path, where + ": fx, fy, width and height must be positive");
-  if (d != std::floor(d) || d > 1e6)
-    fail(path, where + ": \"" + key + "\" must be a whole number of pixels (at most 1000000)");
-  return static_cast<int>(d);
-}
-
-/// A "camera" object over defaults `c` (the manifest's, for a frame's own).
-Camera parseCamera(const Json& j, Camera c, const std::string& path, const std::string& where) {
-  if (!j.is_object()) fail(path, "\"" + where + "\" must be an object");
-  for (const auto& [k, _] : j.items())
-    if (k != "fx" && k != "fy" && k != "cx" && k != "cy" && k != "width" && k != "height")
-      fail(path, where + ": unknown key \"" + k + "\" (known keys: fx, fy, cx, cy, width, height)");
-  c.fx = cameraNumber(j, "fx", c.fx, path, where);
-  c.fy = cameraNumber(j, "fy", c.fy, path, where);
-  c.cx = cameraNumber(j, "cx", c.cx, path, where);
-  c.cy = cameraNumber(j, "cy", c.cy, path, where);
-  c.width = cameraInt(j, "width", c.width, path, where);
-  c.height = cameraInt(j, "height", c.height, path, where);
-  if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
-      !std::isfinite(c.cy))
-    fail(path, where + ": fx and fy must be positive, and fx, fy, cx, cy finite");
-  return c;
-}
-
 /// JSON text to a Json, rejecting duplicate keys at any depth (nlohmann keeps
 /// the last one silently): "duplicate key "train" in "sequences"".
 Json parseStrict(std::string_view text, const std::string& path) {
@@ -214,7 +178,7 @@ Manifest parseManifest(std::string_view text, const std::string& path) {
     m.classes.name.push_back(name);
   }
 
-  if (j.contains("camera")) m.camera = parseCamera(j["camera"], m.camera, path, "camera");
+  if (j.contains("camera")) m.camera = cameraFromJson(j["camera"], m.camera, path, "camera");
   if (j.contains("depth_encoding")) m.depth_encoding = DepthEncoding::fromJson(j["depth_encoding"], path, "depth_encoding");
   if (j.contains("objects")) {
     const Json& o = j["objects"];
@@ -259,7 +223,7 @@ Manifest parseManifest(std::string_view text, const std::string& path) {
       } else {
         ImageFrameSource src;
         src.encoding = m.depth_encoding;
-        src.camera = fr.contains("camera") ? parseCamera(fr["camera"], m.camera, path, fw + ".camera") : m.camera;
+        src.camera = fr.contains("camera") ? cameraFromJson(fr["camera"], m.camera, path, fw + ".camera") : m.camera;
         if (fr.contains("depth")) {
           if (fr.contains("index")) fail(path, fw + ": \"index\" is for \"mat\" frames");
           cloud = needString(fr, "depth", path, fw);

@@ -72,15 +72,24 @@ float DepthEncoding::inRange(double z) const {
   return f;
 }
 
-float DepthEncoding::metres(std::uint16_t v) const {
-  if (swap_bytes) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
-  if (kind == "sun") v = static_cast<std::uint16_t>((v >> 3) | (v << 13));
-  if (v == 0) return std::numeric_limits<float>::quiet_NaN();
-  if (kind == "nyu_raw") {
-    if (v >= 2047) return std::numeric_limits<float>::quiet_NaN();
-    return inRange(351.3 / (1092.5 - v));
+void DepthEncoding::toMetres(const std::uint16_t* in, std::size_t n, float* out) const {
+  const bool sun = kind == "sun", nyu = kind == "nyu_raw";  // decided once, not per pixel
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::uint16_t v = in[i];
+    if (swap_bytes) v = static_cast<std::uint16_t>((v >> 8) | (v << 8));
+    if (sun) v = static_cast<std::uint16_t>((v >> 3) | (v << 13));
+    if (v == 0 || (nyu && v >= 2047))
+      out[i] = nan;
+    else
+      out[i] = inRange(nyu ? 351.3 / (1092.5 - v) : v / depth_scale);
   }
-  return inRange(v / depth_scale);
+}
+
+float DepthEncoding::metres(std::uint16_t v) const {
+  float z;
+  toMetres(&v, 1, &z);
+  return z;
 }
 
 std::vector<std::string> ImageFrameSource::files() const {
@@ -102,8 +111,7 @@ std::string sourceSpec(const ImageFrameSource& s) {
     j["mat_color"] = s.mat_color;
   }
   j["depth_encoding"] = s.encoding.toJson();
-  j["camera"] = {{"fx", s.camera.fx}, {"fy", s.camera.fy},       {"cx", s.camera.cx},
-                 {"cy", s.camera.cy}, {"width", s.camera.width}, {"height", s.camera.height}};
+  j["camera"] = cameraJson(s.camera);
   return j.dump();
 }
 
@@ -136,21 +144,7 @@ ImageFrameSource parseSourceSpec(const std::string& spec) {
     s.index = j["index"].get<std::int64_t>();
   }
   if (j.contains("depth_encoding")) s.encoding = DepthEncoding::fromJson(j["depth_encoding"], name, "depth_encoding");
-  if (j.contains("camera")) {
-    const Json& c = j["camera"];
-    s.camera.fx = number(c, "fx", s.camera.fx, name, "camera");
-    s.camera.fy = number(c, "fy", s.camera.fy, name, "camera");
-    s.camera.cx = number(c, "cx", s.camera.cx, name, "camera");
-    s.camera.cy = number(c, "cy", s.camera.cy, name, "camera");
-    const double w = number(c, "width", s.camera.width, name, "camera"), h = number(c, "height", s.camera.height, name, "camera");
-    if (!(s.camera.fx > 0) || !(s.camera.fy > 0) || !(w > 0) || !(h > 0))
-      fail(name, "camera: fx, fy, width and height must be positive");
-    // as the manifest's cameraInt: a cast of a double beyond int's range is undefined
-    if (w != std::floor(w) || h != std::floor(h) || w > 1e6 || h > 1e6)
-      fail(name, "camera: width and height must be whole numbers of pixels (at most 1000000)");
-    s.camera.width = static_cast<int>(w);
-    s.camera.height = static_cast<int>(h);
-  }
+  if (j.contains("camera")) s.camera = cameraFromJson(j["camera"], s.camera, name, "camera");
   return s;
 }
 
@@ -389,7 +383,8 @@ MatFrame readMatFrame(const ImageFrameSource& s) {
   };
   Id f{H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose};
   if (f.id < 0) fail(file, "cannot open as a MATLAB v7.3 (HDF5) file");
-  auto slab = [&](const std::string& var, int rank, hid_t mem_type, void* out, std::vector<hsize_t>& dims) -> hsize_t {
+  // frame s.index of variable `var` (rank dims, frames first as HDF5 sees MATLAB's last) into `out`
+  auto slab = [&](const std::string& var, int rank, hid_t mem_type, auto& out, std::vector<hsize_t>& dims) {
     Id d{H5Dopen2(f.id, var.c_str(), H5P_DEFAULT), H5Dclose};
     if (d.id < 0) fail(file, "has no variable '" + var + "'");
     Id sp{H5Dget_space(d.id), H5Sclose};
@@ -406,17 +401,16 @@ MatFrame readMatFrame(const ImageFrameSource& s) {
     hsize_t total = 1;
     for (int k = 1; k < rank; ++k) total *= dims[static_cast<std::size_t>(k)];
     if (total == 0 || total > (hsize_t(1) << 28)) fail(file, "variable '" + var + "': frame size out of bounds");
-    if (out == nullptr) return total;
+    out.resize(static_cast<std::size_t>(total));
     H5Sselect_hyperslab(sp.id, H5S_SELECT_SET, start.data(), nullptr, count.data(), nullptr);
     Id mem{H5Screate_simple(1, &total, nullptr), H5Sclose};
-    if (H5Dread(d.id, mem_type, mem.id, sp.id, H5P_DEFAULT, out) < 0)
+    if (H5Dread(d.id, mem_type, mem.id, sp.id, H5P_DEFAULT, out.data()) < 0)
       fail(file, "cannot read frame " + std::to_string(s.index) + " of variable '" + var + "'");
-    return total;
   };
   MatFrame m;
   std::vector<hsize_t> dd, cd;
-  std::vector<float> depth(slab(s.mat_depth, 3, H5T_NATIVE_FLOAT, nullptr, dd));
-  slab(s.mat_depth, 3, H5T_NATIVE_FLOAT, depth.data(), dd);
+  std::vector<float> depth;
+  slab(s.mat_depth, 3, H5T_NATIVE_FLOAT, depth, dd);
   const std::size_t W = dd[1], H = dd[2];
   if (W > 65535 || H > 65535) fail(file, "variable '" + s.mat_depth + "': frame size out of bounds");
   m.width = static_cast<int>(W);
@@ -425,10 +419,10 @@ MatFrame readMatFrame(const ImageFrameSource& s) {
   for (std::size_t u = 0; u < W; ++u)
     for (std::size_t v = 0; v < H; ++v) m.depth[v * W + u] = depth[u * H + v];
   if (!s.mat_color.empty()) {
-    std::vector<std::uint8_t> col(slab(s.mat_color, 4, H5T_NATIVE_UINT8, nullptr, cd));
+    std::vector<std::uint8_t> col;
+    slab(s.mat_color, 4, H5T_NATIVE_UINT8, col, cd);
     if (cd[1] != 3 || cd[2] != W || cd[3] != H)
       fail(file, "variable '" + s.mat_color + "' is not H x W x 3 x N with the depths' H x W");
-    slab(s.mat_color, 4, H5T_NATIVE_UINT8, col.data(), cd);
     m.rgb.resize(W * H * 3);
     for (std::size_t c = 0; c < 3; ++c)
       for (std::size_t u = 0; u < W; ++u)
@@ -465,7 +459,7 @@ FrameCloud loadImageFrame(const ImageFrameSource& s) {
     w = d.width;
     h = d.height;
     metres.resize(d.data.size());
-    for (std::size_t i = 0; i < d.data.size(); ++i) metres[i] = s.encoding.metres(d.data[i]);
+    s.encoding.toMetres(d.data.data(), d.data.size(), metres.data());
     if (!s.color.empty()) {
       const Image16 c = readImage(s.color);
       if (c.width != w || c.height != h)

@@ -162,7 +162,7 @@ std::string describeRecipe(const std::string& detector, const Json& detector_par
               {"feature", feature},
               {"feature_params", feature_params.json()},
               {"normal_params", normal_params.json()},
-              {"camera", {{"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy}, {"width", c.width}, {"height", c.height}}}}
+              {"camera", cameraJson(c)}}
       .dump();
 }
 

@@ -8,6 +8,8 @@
 #include <mutex>
 #include <string>
 
+#include "semloc/params.hpp"
+
 namespace semloc {
 
 using PointT = pcl::PointXYZRGBA;
@@ -22,6 +24,13 @@ struct Camera {
   int width = 640, height = 480;
   Camera scaledTo(int w, int h) const;
 };
+
+/// A "camera" object {fx, fy, cx, cy, width, height} over defaults `c` (keys
+/// left out keep them): numbers, fx and fy positive, all finite, width and
+/// height whole pixels in 1..1000000, no other key. Errors name `file` and `where`.
+Camera cameraFromJson(const Json& j, Camera c, const std::string& file, const std::string& where);
+/// The same object, all six keys (manifests, source specs, recipes).
+Json cameraJson(const Camera& c);
 
 struct FrameCloud {
   std::string path;       // file it came from, for error messages

@@ -42,8 +42,9 @@ struct DepthEncoding {
   /// Parse a manifest's "depth_encoding" object; errors name `file` and `where`.
   static DepthEncoding fromJson(const Json& j, const std::string& file, const std::string& where);
   Json toJson() const;
-  /// Metres of one 16-bit sample (after any byte swap); NaN when no reading or out of range.
-  float metres(std::uint16_t v) const;
+  /// Metres of 16-bit samples (after any byte swap); NaN when no reading or out of range.
+  void toMetres(const std::uint16_t* in, std::size_t n, float* out) const;
+  float metres(std::uint16_t v) const;  // one sample
   /// Apply the range to a value in metres (NaN outside, and for z <= 0 or non-finite).
   float inRange(double z) const;
 };
