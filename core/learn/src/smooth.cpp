@@ -36,6 +36,19 @@ void normalizeOrUniform(double* v, int n) {
 
 }  // namespace
 
+const std::vector<std::string>& smoothingMethods() {
+  static const std::vector<std::string> m{"hmm", "window"};
+  return m;
+}
+
+void checkSmoothingMethod(const std::string& method) {
+  const auto& m = smoothingMethods();
+  if (method == "none" || std::find(m.begin(), m.end(), method) != m.end()) return;
+  std::string known;
+  for (const auto& n : m) known += n + ", ";
+  throw Error("unknown smoothing method '" + method + "' (known: " + known + "none)");
+}
+
 const std::vector<std::string>& transitionModels() {
   static const std::vector<std::string> m{"stay", "symmetric", "directed"};
   return m;
@@ -108,8 +121,7 @@ OnlineSmoother::OnlineSmoother(const std::string& method, int n_classes, std::ve
                                std::vector<double> initial, const SmoothOptions& options)
     : method_(method), n_(n_classes), a_(std::move(transition)), pi_(std::move(initial)), o_(options) {
   const std::string who = "smoother '" + method_ + "': ";
-  if (method_ != "hmm" && method_ != "window" && method_ != "none")
-    throw Error("unknown smoothing method '" + method_ + "' (known: hmm, window, none)");
+  checkSmoothingMethod(method_);
   if (n_ < 1) throw Error(who + std::to_string(n_) + " classes");
   const auto n = static_cast<std::size_t>(n_);
   if (a_.size() != n * n)
@@ -411,8 +423,7 @@ std::vector<int> parseWindowList(const std::string& text, const std::string& opt
 }
 
 SmoothChoice chooseSmoothing(const std::string& method, const ModelInfo& info, const SmoothGrid& grid) {
-  if (method != "hmm" && method != "window" && method != "none")
-    throw Error("unknown smoothing method '" + method + "' (known: hmm, window, none)");
+  checkSmoothingMethod(method);
   const int C = static_cast<int>(info.classes.size());
   if (C < 1) throw Error("smoothing: the model has no classes");
   if (info.train_labels.size() < 2)

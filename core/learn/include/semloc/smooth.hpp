@@ -51,6 +51,12 @@ std::vector<double> transitionMatrix(const std::vector<std::int32_t>& labels, in
 /// "stay", "symmetric", "directed".
 const std::vector<std::string>& transitionModels();
 
+/// The smoothing methods: "hmm", "window" (and "none", which is no method):
+/// the one list smooth, localize, Makefile.pipeline and the grid take theirs from.
+const std::vector<std::string>& smoothingMethods();
+/// Throws unless `method` is "none" or one of smoothingMethods().
+void checkSmoothingMethod(const std::string& method);
+
 /// Class frequencies of the labels >= 0 plus `prior`, divided by their sum
 /// (uniform when there is no mass). Same argument checks as transitionMatrix.
 std::vector<double> initialDistribution(const std::vector<std::int32_t>& labels, int n_classes, double prior);
