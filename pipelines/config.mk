@@ -30,7 +30,7 @@
 ##   GRID_FEATS = narf shot shotcolor pfhrgb fpfh
 ##   GRID_DICTS = 25 50 100 200
 ##   GRID_CLS = svm knn
-##   GRID_GLOBAL = esf   global features run with every classifier (empty = none)
+##   GRID_GLOBAL = (every global feature: esf)   run with every classifier (empty = none)
 ##   GRID_SMOOTH = hmm window   smoothing methods reported beside every run (empty = none)
 ##   GRID_OUT = $(WORK)/grid/<data>   results.csv, results.md, fig5.svg
 ##
@@ -58,12 +58,8 @@
 DATA ?=
 TRAIN_SEQ ?= train
 TEST_SEQ ?= test
-DET ?= us
-FEAT ?= fpfh
-DICT ?= 50
-CLS ?= svm
-SMOOTH ?= none
-$(if $(filter-out 1,$(words $(SMOOTH)))$(filter-out none hmm window,$(SMOOTH)),$(error SMOOTH=$(SMOOTH): expected none, hmm or window))
+# DET FEAT DICT CLS SMOOTH, their defaults and checks, the GRID_ lists, MEM_<stage>
+# and CPUS_<stage>: declared with the pipeline (pipelines/declared.mk).
 WORK ?= work
 THREADS ?= 0
 SHARDS ?= 1
@@ -73,48 +69,23 @@ SEED ?= 1
 BUILD ?= $(SEMLOC_ROOT)/build
 BIN := $(BUILD)/bin
 
-# Features that describe a whole frame: no detect/cluster/encode.
-GLOBAL_FEATURES := esf
-
 # Sizes and counts that reach a path must be plain decimals: the stages read
 # integers as decimals only, and DICT=050 must not name a run "k050" that is K=50
 # (or, with CLI11's base-0 reading, K=40).
 semloc_decimal = $(if $(shell printf '%s' '$(1)' | grep -Ex '[1-9][0-9]*'),,$(error $(2)=$(1): expected a positive decimal integer without leading zeros))
-$(call semloc_decimal,$(DICT),DICT)
 $(if $(filter-out 0,$(THREADS)),$(call semloc_decimal,$(THREADS),THREADS))
 $(call semloc_decimal,$(SHARDS),SHARDS)
 
 # ---- cluster jobs: RUN='$(SRUN)' runs every stage command with srun, asking
 # for THREADS cores and the stage's memory (MEM_<stage>: generous against the
 # peaks measured at 640x480, docs/cluster.md; raise them for your frames).
-MEM_detect ?= 1G
-MEM_describe ?= 2G
-MEM_merge ?= 512M
-MEM_cluster ?= 2G
-MEM_encode ?= 1G
-MEM_train ?= 4G
-MEM_classify ?= 1G
-MEM_smooth ?= 512M
-MEM_score ?= 512M
-# smooth and score are serial: one core each (CPUS_<stage> overrides THREADS
-# for a stage's jobs; merge is not serial: it compresses chunks on THREADS)
-CPUS_smooth ?= 1
-CPUS_score ?= 1
+# MEM_<stage> and CPUS_<stage> (1 for the serial stages, smooth and score;
+# merge is not serial: it compresses chunks on THREADS) are declared with the
+# pipeline.
 SRUN_OPTS ?=
 SRUN = srun --job-name=semloc-$(STAGE_NAME) --cpus-per-task=$(or $(CPUS_$(STAGE_NAME)),$(SRUN_CPUS)) --mem=$(MEM_$(STAGE_NAME)) $(SRUN_OPTS)
 SRUN_CPUS = $(if $(filter 0,$(THREADS)),$(error RUN uses SRUN, which needs THREADS=n (the cores each job asks for; THREADS=0 means all cores of whichever node)),$(THREADS))
 
-# ---- file names Make can carry
-# A target or prerequisite cannot hold whitespace, and these characters mean
-# something to Make or to the shell of the recipes and of the stamp writer:
-# refuse them before anything runs (a WORK of "/tmp/x y" would otherwise make
-# the stamp writer delete /tmp/x).
-semloc_unsafe_chars := : ; % $$ \# ' " \ * ? [ ] ( ) { } | & < > = , `
-semloc_check_path = $(if $(filter-out 1,$(words x$(2)x)),$(error $(1)='$(2)' contains whitespace, which Make cannot carry in a file name: use a path without spaces or tabs),$(foreach c,$(semloc_unsafe_chars),$(if $(findstring $(c),$(2)),$(error $(1)='$(2)' contains the character $(c) which Make cannot carry in a file name: use a path without it))))
-$(call semloc_check_path,WORK,$(WORK))
-$(call semloc_check_path,DATA,$(DATA))
-$(call semloc_check_path,BUILD,$(BUILD))
-$(if $(GRID_OUT),$(call semloc_check_path,GRID_OUT,$(GRID_OUT)))
 $(if $(strip $(WORK)),,$(error WORK is empty))
 
 # single-quoted for the shell

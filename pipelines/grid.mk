@@ -1,22 +1,13 @@
 # The paper's experiment grid: detectors x features x K x classifiers, plus the
 # global features with every classifier. Every detect/describe result is shared
 # by all K and both classifiers; safe under make -j.
-GRID_DETS ?= narf harris3d us
-GRID_FEATS ?= narf shot shotcolor pfhrgb fpfh
-GRID_DICTS ?= 25 50 100 200
-$(foreach k,$(GRID_DICTS),$(call semloc_decimal,$(k),GRID_DICTS))
-GRID_CLS ?= svm knn
-GRID_GLOBAL ?= esf
-GRID_SMOOTH ?= hmm window
-$(foreach m,$(GRID_SMOOTH),$(if $(filter hmm window,$(m)),,$(error GRID_SMOOTH: '$(m)' is not hmm or window)))
+# GRID_DETS GRID_FEATS GRID_DICTS GRID_CLS GRID_SMOOTH GRID_GLOBAL: declared
+# with the pipeline's dimensions (pipelines/declared.mk), as are the cells.
 GRID_OUT ?= $(WORK)/grid/$(DATANAME)
 $(call semloc_check_path,GRID_OUT,$(GRID_OUT))
 
 ifneq ($(filter grid grid-runs $(GRID_OUT)/results.csv,$(MAKECMDGOALS)),)
-GRID_REPORTS := $(foreach d,$(GRID_DETS),$(foreach f,$(GRID_FEATS),$(foreach k,$(GRID_DICTS),$(foreach c,$(GRID_CLS),\
-  $(foreach m,none $(GRID_SMOOTH),$(eval $(call semloc_run,$(d),$(f),$(k),$(c),$(m)))$(call report_dir,$(d),$(f),$(k),$(c),$(m))/report.json))))) \
-  $(foreach f,$(GRID_GLOBAL),$(foreach c,$(GRID_CLS),\
-  $(foreach m,none $(GRID_SMOOTH),$(eval $(call semloc_run,none,$(f),0,$(c),$(m)))$(call report_dir,none,$(f),0,$(c),$(m))/report.json)))
+GRID_REPORTS := $(semloc_grid_reports)
 endif
 
 # A run that cannot be computed does not stop the grid: the other runs go on

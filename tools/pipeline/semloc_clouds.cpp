@@ -5,6 +5,7 @@
 #include <iostream>
 #include <set>
 
+#include "semloc/declared.hpp"
 #include "semloc/error.hpp"
 #include "semloc/h5io.hpp"
 #include "semloc/manifest.hpp"
@@ -13,15 +14,10 @@
 
 namespace {
 
-// Characters a Make target or prerequisite cannot hold (or that the shell of a
-// recipe would read): whitespace cannot be escaped at all, and the rest would
-// need escapes that differ between rules, functions and recipes.
-const char* kUnsafe = ":;%$#'\"\\*?[](){}|&<>=,`";
-
 std::string unsafeChar(const std::string& s) {
   for (char c : s) {
     if (std::isspace(static_cast<unsigned char>(c))) return c == ' ' ? "a space" : "whitespace";
-    if (std::string(kUnsafe).find(c) != std::string::npos) return std::string("'") + c + "'";
+    if (std::string(semloc::kMakeUnsafeChars).find(c) != std::string::npos) return std::string("'") + c + "'";
     if (static_cast<unsigned char>(c) < 0x20) return "a control character";
   }
   return "";

@@ -1,0 +1,97 @@
+// core/pipeline: the pipeline's declaration agrees with the tree (one stage per
+// file in stages/, the build's Make fragment current, the help text naming
+// every dimension), and adding a dimension is one entry (docs/architecture.md's
+// recipe, followed here on a copy of the declaration).
+#include "semloc/declared.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+#include "semloc/smooth.hpp"
+#include "test_support.hpp"
+
+using namespace semloc;
+namespace fs = std::filesystem;
+
+TEST(Declared, OneStagePerFileOfStages) {
+  std::set<std::string> files, declared;
+  for (const auto& e : fs::directory_iterator(fs::path(sourceDir()) / "stages"))
+    if (e.path().extension() == ".cpp") files.insert(e.path().stem().string());
+  for (const auto& s : pipeline().stages) declared.insert(s.name);
+  EXPECT_EQ(files, declared);
+  for (const auto& s : pipeline().stages) EXPECT_TRUE(fs::exists(bin(s.name))) << s.name;
+}
+
+TEST(Declared, TheBuildsFragmentIsTheDeclarations) {
+  const fs::path mk = fs::path(bin("semloc-pipeline")).parent_path().parent_path() / "pipeline.mk";
+  ASSERT_TRUE(fs::exists(mk)) << mk;
+  EXPECT_EQ(readText(mk.string()), makeFragment(pipeline()));
+  const auto r = run(bin("semloc-pipeline") + " mk 2>/dev/null");
+  ASSERT_EQ(r.status, 0);
+  EXPECT_EQ(r.out, makeFragment(pipeline()));
+}
+
+TEST(Declared, ChoicesComeFromTheRegistries) {
+  const auto global = choicesOf("feature", FeatureFilter::global);
+  EXPECT_EQ(global, std::vector<std::string>{"esf"});
+  const auto local = choicesOf("feature", FeatureFilter::local);
+  EXPECT_TRUE(std::find(local.begin(), local.end(), "fpfh") != local.end());
+  EXPECT_TRUE(std::find(local.begin(), local.end(), "esf") == local.end());
+  auto smoothing = choicesOf("smoothing");
+  EXPECT_EQ(smoothing.front(), "none");
+  smoothing.erase(smoothing.begin());
+  EXPECT_EQ(smoothing, smoothingMethods());
+  EXPECT_NE(makeFragment(pipeline()).find("GLOBAL_FEATURES := esf\n"), std::string::npos);
+  const auto r = run(bin("semloc-pipeline") + " choices feature --global 2>/dev/null");
+  EXPECT_EQ(r.out, "esf\n");
+  EXPECT_NE(run(bin("semloc-pipeline") + " choices nosuch 2>&1").status, 0);
+}
+
+TEST(Declared, HelpNamesEveryDimensionWithItsDefault) {
+  const std::string help = readText(sourceDir() + "/pipelines/config.mk");
+  for (const auto& d : pipeline().dimensions) {
+    EXPECT_NE(help.find("##   " + d.make_var + " = " + d.defaults), std::string::npos) << d.make_var;
+    if (!d.grid_var.empty())
+      EXPECT_NE(help.find("##   " + d.grid_var + " = " + d.grid_default), std::string::npos) << d.grid_var;
+  }
+}
+
+TEST(Declared, EveryInputIsMadeByARule) {
+  PipelineDecl p = pipeline();
+  p.rules[0].inputs.push_back("nosuch");
+  // the check runs on the shipped declaration; on a copy, makeFragment refuses an unknown artifact
+  EXPECT_THROW(makeFragment(p), std::exception);
+}
+
+// docs/architecture.md, "Adding a dimension": one DimensionDecl, the artifacts
+// below it moved to its folder, its value in the rules' options.
+TEST(Declared, AddingADimensionIsOneEntry) {
+  PipelineDecl p = pipeline();
+  DimensionDecl enc;
+  enc.name = "encoder";
+  enc.make_var = "ENC";
+  enc.run_key = "encoder";
+  enc.defaults = "bow";
+  enc.grid_var = "GRID_ENCS";
+  enc.grid_default = "bow";
+  enc.segment = enc.segment_global = "$(v)";
+  auto at = std::find_if(p.dimensions.begin(), p.dimensions.end(), [](auto& d) { return d.name == "classifier"; });
+  p.dimensions.insert(at, enc);
+  for (auto& a : p.artifacts)
+    if (a.name == "histograms") a.level = "encoder";
+  for (auto& r : p.rules)
+    if (r.stage == "encode") r.args += " --encoder $(encoder)";
+  const std::string mk = makeFragment(p);
+  EXPECT_NE(mk.find("ENC ?= bow\n"), std::string::npos);
+  EXPECT_NE(mk.find("SEMLOC_DIMENSIONS := DET FEAT DICT ENC CLS SMOOTH\n"), std::string::npos);
+  EXPECT_NE(mk.find("semloc_dir_encoder = $(call semloc_dir_dictionary,$(1),$(2),$(3),$(4),$(5),$(6),$(7))/$(4)"),
+            std::string::npos);
+  EXPECT_NE(mk.find("semloc_dir_classifier = $(call semloc_dir_encoder,"), std::string::npos);
+  EXPECT_NE(mk.find("semloc_path_histograms = $(if $(call semloc_is_global,$(2)),"), std::string::npos);
+  EXPECT_NE(mk.find("\"encoder\":\"$(4)\"$(comma)\"classifier\":\"$(5)\""), std::string::npos);
+  EXPECT_NE(mk.find("--encoder $(4)"), std::string::npos);
+  EXPECT_NE(mk.find("$(foreach ENC_,$(GRID_ENCS),"), std::string::npos);
+}
