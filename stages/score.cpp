@@ -6,6 +6,7 @@
 #include "semloc/error.hpp"
 #include "semloc/hash.hpp"
 #include "semloc/report.hpp"
+#include "semloc/run_info.hpp"
 #include "semloc/schema.hpp"
 #include "semloc/stage.hpp"
 
@@ -29,7 +30,8 @@ int main(int argc, char** argv) {
       } catch (const std::exception& e) {
         throw semloc::Error("--run-info: not valid JSON (" + std::string(e.what()) + "): " + run_info);
       }
-      if (!run.is_object()) throw semloc::Error("--run-info: must be a JSON object, got: " + run_info);
+      // validated (semloc/run_info.hpp); written back as given, key for key
+      run = semloc::RunInfo::fromJson(run, "--run-info").toJson();
     }
     if (!std::filesystem::is_regular_file(predictions))
       semloc::fail(predictions, "no such predictions file");
