@@ -49,7 +49,7 @@ Grid makeGrid(const TempDir& d) {
   g.files.push_back(writeReport(d, "r2.json", runInfo("harris3d", "shot", 50, "svm"), 0.70, 0.50));
   g.files.push_back(writeReport(d, "r3.json", runInfo("harris3d", "shot", 25, "knn"), 0.65, 0.45));
   g.files.push_back(writeReport(d, "r4.json", runInfo("harris3d", "shot", 50, "knn"), 0.50, 0.30));
-  g.files.push_back(writeReport(d, "r5.json", runInfo(nullptr, "esf", 0, "svm"), 0.55, 0.35));
+  g.files.push_back(writeReport(d, "r5.json", runInfo("none", "esf", 0, "svm"), 0.55, 0.35));
   g.files.push_back(writeReport(d, "r6.json", runInfo("uniform", "fpfh", 25, "svm"), 0.80, 0.60));
   return g;
 }

@@ -1,0 +1,99 @@
+#pragma once
+// The grid report: score's report.json files of the detector x feature x K x
+// classifier grid gathered into one table and one figure (tools/grid-report is
+// its command line; docs/pipeline.md).
+//
+//   results.csv  detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,
+//                cv_accuracy,cv_split,report,gap (one row per report)
+//   results.md   the table of the unsmoothed runs, with one more column group per
+//                smoothing method (run.smooth: hmm, window) and the CV accuracy of the
+//                model's parameter search; then smoothing gains, CV vs test, SVM vs kNN
+//   fig5.svg     accuracy against K, one line per feature, one panel per
+//                detector (rows) x classifier (columns: svm, knn, others);
+//                global descriptors (k = 0 or feature "esf") as dashed
+//                horizontal lines in every panel of their classifier.
+// Rows are sorted (detector, feature, k, classifier with svm before knn), so the
+// output does not depend on the order of the inputs.
+//
+// A report's run (its cell) is its "run" record (semloc/run_info.hpp), read
+// through RunInfo::fromJson; its path only says where the file is.
+//
+// Gaps: a stage that fails because the data cannot support the computation
+// leaves <its output>.gap holding one line, the cause. The *.gap files directly
+// in a missing report's ancestor folders, up to the run folder, mark its cell.
+// Such a report has no run record, so its cell is read from the report's path
+// in Makefile.pipeline's layout (gapEntry). A missing report without a .gap
+// file is a failure.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "semloc/params.hpp"
+#include "semloc/run_info.hpp"
+
+namespace semloc {
+
+/// One report (or gap) of the grid.
+struct GridEntry {
+  std::string file, detector, feature, classifier;
+  long long k = 0;
+  bool global = false;
+  double accuracy = 0.0;
+  std::optional<double> balanced, macro_f1;
+  long long n_frames = 0;
+  std::string smooth = "none";        // run.smooth: the temporal smoothing of the predictions
+  std::optional<double> cv_accuracy;  // the model's cross-validated accuracy (svm's C/gamma search)
+  std::string cv_split;               // its folds: "blocks" | "random" ("" when unknown)
+  // smoothed runs: balanced accuracy of the training walk's out-of-fold
+  // predictions, unsmoothed and smoothed (report.json "smoothing")
+  std::optional<double> cv_raw_balanced, cv_smooth_balanced;
+  std::optional<std::string> gap;  // a cell that could not be computed, and why
+};
+
+/// The entry of a parsed report.json (`file` names it in errors and in the tables).
+GridEntry gridEntryFromJson(const Json& report, const std::string& file);
+/// readFile + parse + gridEntryFromJson.
+GridEntry readGridEntry(const std::string& file);
+
+/// The causes in the *.gap files directly in the ancestor folders of a missing
+/// report, from the run folder down (upstream stages first), "; "-joined;
+/// nullopt when there is none. The walk stops at runs_dir when it is an
+/// ancestor, else at the folder whose parent is named "runs"; with neither,
+/// only the report's own folder is searched.
+std::optional<std::string> gapCause(const std::string& report, const std::string& runs_dir);
+
+/// The cell of a report Makefile.pipeline did not manage to write, from its
+/// path (docs/pipeline.md): <det>/<feat>/dict-<train>-k<K>/<cls>/report-<test>/report.json
+/// or global/<feat>/fit-<train>/<cls>/report-<test>/report.json, with
+/// smooth-<method>/ before report-<test>/ for smoothed runs; any other path is
+/// a cell of its own (detector "?", feature = the path). `gap` is set to `cause`.
+GridEntry gapEntry(const std::string& report, const std::string& cause);
+
+/// svm, knn, then the others by name: the order of the classifier columns.
+bool classifierLess(const std::string& a, const std::string& b);
+
+/// The reports of a grid, sorted and checked.
+struct Grid {
+  std::vector<GridEntry> runs;      // unsmoothed reports
+  std::vector<GridEntry> gaps;      // gaps of unsmoothed runs (a smoothed run's gap is left out)
+  std::vector<GridEntry> cells;     // runs + unsmoothed gaps: the rows of results.md
+  std::vector<GridEntry> smoothed;  // smoothed reports: column groups of their cell
+  std::vector<std::string> missing; // reports that do not exist, with no .gap file: failures
+};
+
+/// Reads every report. A report that does not exist is an error, unless
+/// `missing_ok`: then it is a gap (gapCause) or a failure (Grid::missing).
+/// Errors: the same run twice, no unsmoothed report at all.
+Grid collectGrid(const std::vector<std::string>& reports, bool missing_ok, const std::string& runs_dir);
+
+std::string gridResultsCsv(const Grid& g);
+std::string gridResultsMd(const Grid& g, const std::string& title);
+/// fig5.svg (semloc/svgplot.hpp), from the unsmoothed reports.
+std::string gridFigure(const Grid& g, const std::string& title);
+
+/// Writes out_dir/results.md, fig5.svg and then results.csv, Make's target
+/// (each atomically; out_dir is created): an interruption never leaves
+/// results.csv newer than a missing results.md or fig5.svg.
+void writeGrid(const std::string& out_dir, const Grid& g, const std::string& title);
+
+}  // namespace semloc
