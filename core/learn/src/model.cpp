@@ -245,20 +245,4 @@ void checkHistogramsAgainstModel(const Model& model, const std::string& model_pa
                         m.recipe + ")" + both);
 }
 
-PredictionArtifact classifyHistograms(const Model& model, const std::string& model_path, const HistogramSet& h,
-                                      const std::string& hist_path, const Provenance& prov) {
-  const auto& m = model.info;
-  checkHistogramsAgainstModel(model, model_path, h, hist_path);
-  PredictionArtifact p;
-  static_cast<SequenceHeader&>(p) = static_cast<const SequenceHeader&>(h);
-  p.prov = prov;
-  p.classifier = m.classifier;
-  try {
-    p.predictions = predictCalibrated(model, h.histograms);
-  } catch (const Error& e) {
-    fail(hist_path, e.what());
-  }
-  return p;
-}
-
 }  // namespace semloc

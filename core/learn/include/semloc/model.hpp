@@ -89,9 +89,4 @@ PredictionSet predictCalibrated(const Model& m, const Matrix& x);
 void checkHistogramsAgainstModel(const Model& m, const std::string& model_path, const HistogramSet& h,
                                  const std::string& histograms_path);
 
-/// Predict every frame of h; checks dimension, class list and histogram kind
-/// against the model, naming both files. Frames/classes copied from h.
-PredictionArtifact classifyHistograms(const Model& m, const std::string& model_path, const HistogramSet& h,
-                                      const std::string& histograms_path, const Provenance& prov);
-
 }  // namespace semloc
