@@ -3,6 +3,7 @@
 
 #include "semloc/error.hpp"
 #include "semloc/hash.hpp"
+#include "semloc/metrics.hpp"
 #include "semloc/model.hpp"
 #include "semloc/schema.hpp"
 #include "semloc/stage.hpp"
@@ -26,15 +27,10 @@ int main(int argc, char** argv) {
     prov.inputs = semloc::Json::array({semloc::inputRecord(model_path), semloc::inputRecord(histograms)});
     semloc::classifySequence(model, model_path, histograms, prov, out, stream);
     const auto p = semloc::readPredictions(out);  // labels and predictions only: O(frames)
-    std::size_t labelled = 0, correct = 0;
-    for (std::size_t i = 0; i < p.frames.size(); ++i)
-      if (p.frames.label[i] >= 0) {
-        ++labelled;
-        correct += p.frames.label[i] == p.predictions.label[i];
-      }
-    std::string acc = labelled ? ", accuracy " + std::to_string(static_cast<double>(correct) / labelled) + " on " +
-                                     std::to_string(labelled) + " labelled frames"
-                               : "";
+    const auto m = semloc::labelledMetrics(p.frames.label, p.predictions.label, p.classes.size());
+    std::string acc = m ? ", accuracy " + std::to_string(m->accuracy) + " on " + std::to_string(m->n_frames) +
+                              " labelled frames"
+                        : "";
     cli.report("classified " + std::to_string(p.frames.size()) + " frames with " + model.info.classifier + acc);
     cli.report("wrote " + out);
   });

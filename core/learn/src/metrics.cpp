@@ -80,4 +80,19 @@ Metrics computeMetrics(const std::vector<std::int32_t>& truth,
   return m;
 }
 
+std::optional<Metrics> labelledMetrics(const std::vector<std::int32_t>& truth,
+                                       const std::vector<std::int32_t>& predicted, std::size_t n_classes) {
+  if (truth.size() != predicted.size())
+    throw Error("metrics: " + std::to_string(truth.size()) + " truth labels but " +
+                std::to_string(predicted.size()) + " predictions");
+  std::vector<std::int32_t> t, p;
+  for (std::size_t i = 0; i < truth.size(); ++i)
+    if (truth[i] >= 0) {
+      t.push_back(truth[i]);
+      p.push_back(predicted[i]);
+    }
+  if (t.empty()) return std::nullopt;
+  return computeMetrics(t, p, n_classes);
+}
+
 }  // namespace semloc

@@ -133,3 +133,20 @@ TEST(Metrics, BadInputsThrow) {
     EXPECT_NE(std::string(e.what()).find("frame 2"), std::string::npos) << e.what();
   }
 }
+
+// Only the labelled frames count (truth -1 is unlabelled): the metrics of
+// the labelled subset, none when nothing is labelled.
+TEST(Metrics, LabelledMetricsSkipUnlabelledFrames) {
+  const auto m = semloc::labelledMetrics({0, -1, 1, -1, 2, 2}, {0, 2, 0, 1, 2, 1}, 3);
+  ASSERT_TRUE(m.has_value());
+  const Metrics expect = computeMetrics({0, 1, 2, 2}, {0, 0, 2, 1}, 3);
+  EXPECT_EQ(m->n_frames, 4u);
+  EXPECT_EQ(m->correct, 2);
+  EXPECT_EQ(m->accuracy, expect.accuracy);
+  EXPECT_EQ(m->balanced_accuracy, expect.balanced_accuracy);
+  EXPECT_EQ(m->confusion, expect.confusion);
+  EXPECT_FALSE(semloc::labelledMetrics({-1, -1}, {0, 1}, 3).has_value());
+  EXPECT_FALSE(semloc::labelledMetrics({}, {}, 3).has_value());
+  EXPECT_THROW(semloc::labelledMetrics({0, -1}, {0}, 3), semloc::Error);
+  EXPECT_THROW(semloc::labelledMetrics({0, 1}, {0, 3}, 3), semloc::Error);
+}

@@ -59,4 +59,12 @@ struct Metrics {
 Metrics computeMetrics(const std::vector<std::int32_t>& truth,
                        const std::vector<std::int32_t>& predicted, std::size_t n_classes);
 
+/// computeMetrics over the frames whose truth is a class (truth >= 0; -1 is
+/// unlabelled), as classify and smooth report accuracy on a test sequence that
+/// may be partly unlabelled; std::nullopt when no frame is labelled. Throws
+/// as computeMetrics when the sizes differ or a label is outside [0,
+/// n_classes) (a frame index in the message counts labelled frames only).
+std::optional<Metrics> labelledMetrics(const std::vector<std::int32_t>& truth,
+                                       const std::vector<std::int32_t>& predicted, std::size_t n_classes);
+
 }  // namespace semloc
