@@ -116,6 +116,13 @@ Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothGrid
   if (feature_->isGlobal() != run_.global)
     fail(run_.model_path, "feature " + run_.feature + " is " + (feature_->isGlobal() ? "global" : "local") +
                               " but the model's encoding is " + run_.model.info.encoding);
+  if (!run_.global) {
+    // encode's check of the descriptors against the dictionary
+    if (!run_.dictionary) fail(run_.model_path, "a BoW model needs its dictionary");
+    checkDictionaryFits(run_.feature, static_cast<std::size_t>(feature_->dim()), *run_.dictionary, run_.model_path,
+                        run_.dictionary_path);
+    keypoints_of_ = "detector " + run_.detector;
+  }
   choice_.method = "none";
   if (smooth != "none") {
     const auto& info = run_.model.info;
@@ -141,35 +148,30 @@ Localization Localizer::localize(const std::string& path) {
   auto t = Clock::now();
   const FrameCloud frame = loadForFeature(path, run_.camera, *feature_, run_.feature);
   out.ms.read = msSince(t);
-  // the feature's normals first: a detector with the same normal parameters
-  // (harris3d) then finds them computed (FrameCloud::normals_memo)
+  // the feature's normals first (computed once per frame: describeFrame then
+  // finds them, and so does a detector with the same normal parameters,
+  // harris3d)
   t = Clock::now();
-  const auto normals = normalsFor(*feature_, frame, run_.normal_params);
+  normalsFor(*feature_, frame, run_.normal_params);
   out.ms.normals = msSince(t);
   const int dim = feature_->dim();
 
   std::vector<float> row;
-  if (run_.global) {  // as describe's global path
+  FeatureOutput o;
+  if (run_.global) {  // describe's global step
     t = Clock::now();
-    KeypointList none;
-    FeatureOutput o = feature_->compute(FeatureInput{frame, *normals, none});
+    describeGlobalFrame(*feature_, run_.feature, dim, frame, run_.normal_params, o);
     out.ms.describe = msSince(t);
-    checkFeatureOutput(o, dim, path, run_.feature, 0);
-    if (o.keypoint.size() > 1) fail(path, "global feature " + run_.feature + " gave several descriptors");
     out.descriptors = o.keypoint.size();
-    row = out.descriptors ? o.values : std::vector<float>(static_cast<std::size_t>(dim), 0.f);
-  } else {
+    row = out.descriptors ? std::move(o.values) : std::vector<float>(static_cast<std::size_t>(dim), 0.f);
+  } else {  // detect's, describe's and encode's steps
     t = Clock::now();
-    const KeypointList k = detector_->detect(frame);
+    const KeypointList k = detectFrame(*detector_, frame, run_.detector);
     out.ms.detect = msSince(t);
     out.keypoints = k.size();
-    FeatureOutput o;
-    if (k.size() > 0) {  // as describe: a frame without keypoints has no descriptors
-      t = Clock::now();
-      o = feature_->compute(FeatureInput{frame, *normals, k});
-      out.ms.describe = msSince(t);
-      checkFeatureOutput(o, dim, path, run_.feature, k.size());
-    }
+    t = Clock::now();
+    describeFrame(*feature_, run_.feature, dim, frame, k, run_.normal_params, keypoints_of_, o);
+    out.ms.describe = msSince(t);
     out.descriptors = o.keypoint.size();
     t = Clock::now();
     row = encodeFrame(o.values.data(), out.descriptors, *run_.dictionary);
@@ -183,6 +185,7 @@ Localization Localizer::localize(const std::string& path) {
   x.data = std::move(row);
   PredictionSet p = predictCalibrated(run_.model, x);
   out.ms.classify = msSince(t);
+  out.histogram = std::move(x.data);
   if (p.label.size() != 1 || p.scores.rows != 1) fail(run_.model_path, "classifier gave no prediction");
   out.label = p.label[0];
   out.scores.assign(p.scores.row(0), p.scores.row(0) + p.scores.cols);

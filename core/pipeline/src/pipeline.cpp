@@ -141,10 +141,7 @@ StageTotals detectSequence(const Manifest& m, const std::string& sequence, const
       n, w, {},
       [&](std::size_t i, std::size_t s) {
         auto frame = loadFrame(h.frames.cloud[i], m.camera);
-        slot[s] = info.make(params)->detect(frame);
-        const auto& k = slot[s];
-        if (k.xyz.size() != 3 * k.size() || k.response.size() != k.size())
-          fail(frame.path, "detector " + detector + " returned inconsistent keypoint arrays");
+        slot[s] = detectFrame(*info.make(params), frame, detector);
       },
       [&](std::size_t, std::size_t s) {
         writer.append(slot[s].xyz, slot[s].index, slot[s].response);
@@ -217,17 +214,9 @@ StageTotals describeKeypoints(const std::string& keypoints_path, const Camera& c
         kr.frame(first + i, slot[s].k.xyz, slot[s].k.index, slot[s].k.response);
       },
       [&](std::size_t i, std::size_t s) {
-        const KeypointList& k = slot[s].k;
         auto f = info.make(params);
         auto frame = loadForFeature(h.frames.cloud[i], camera, *f, feature);
-        for (auto idx : k.index)
-          if (idx >= static_cast<std::int64_t>(frame.cloud->size()))
-            fail(frame.path, "keypoint index beyond the cloud: the keypoints of " + keypoints_path +
-                                 " do not belong to this cloud");
-        if (k.size() == 0) return;  // empty, not missing
-        auto normals = normalsFor(*f, frame, normal_params);
-        slot[s].o = f->compute(FeatureInput{frame, *normals, k});
-        checkFeatureOutput(slot[s].o, dim, frame.path, feature, k.size());
+        describeFrame(*f, feature, dim, frame, slot[s].k, normal_params, keypoints_path, slot[s].o);
       },
       [&](std::size_t, std::size_t s) {
         auto& sl = slot[s];
@@ -270,11 +259,7 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
       [&](std::size_t i, std::size_t s) {
         auto f = info.make(params);
         auto frame = loadForFeature(h.frames.cloud[i], m.camera, *f, feature);
-        auto normals = normalsFor(*f, frame, normal_params);
-        KeypointList none;
-        slot[s] = f->compute(FeatureInput{frame, *normals, none});
-        checkFeatureOutput(slot[s], dim, frame.path, feature, 0);
-        if (slot[s].keypoint.size() > 1) fail(frame.path, "global feature " + feature + " gave several descriptors");
+        describeGlobalFrame(*f, feature, dim, frame, normal_params, slot[s]);
       },
       [&](std::size_t, std::size_t s) {
         const bool got = slot[s].keypoint.size() == 1;
@@ -346,9 +331,7 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
                              const std::string& out, const StreamOptions& so) {
   DescriptorReader r(descriptors_path);
   const auto& d = r.header();
-  if (d.dim != dict.dim || d.feature != dict.feature)
-    fail(descriptors_path, "holds " + d.feature + " descriptors of dimension " + std::to_string(d.dim) +
-                               " but the dictionary is of " + dict.feature + ", dimension " + std::to_string(dict.dim));
+  checkDictionaryFits(d.feature, d.dim, dict, descriptors_path);
   if (!d.recipe.empty() && !dict.recipe.empty() && d.recipe != dict.recipe) {
     // name what differs: the detector, a parameter...
     const Json a = Json::parse(d.recipe), b = Json::parse(dict.recipe);

@@ -52,6 +52,10 @@ struct Localization {
   std::vector<float> scores;         // per class, meaning in score_kind
   std::string score_kind;
   std::uint64_t keypoints = 0, descriptors = 0;
+  /// What the classifier was given: the frame's row as encode writes it into
+  /// the histograms artifact (BoW: its histogram against the dictionary;
+  /// global: its descriptor, zeros when none). Not in localizationJson.
+  std::vector<float> histogram;
   std::optional<SmoothStep> smoothed;  // when a smoother is set
   StepTimes ms;
 };
@@ -64,8 +68,10 @@ class Localizer {
   /// after frame.
   explicit Localizer(TrainedRun run, const std::string& smooth = "none", const SmoothGrid& grid = {});
   ~Localizer();
-  /// The next frame. Throws semloc::Error naming the file on a bad PCD; the
-  /// smoother's state is then unchanged.
+  /// The next frame, through the batch stages' per-frame steps and their
+  /// checks (detectFrame, describeFrame or describeGlobalFrame, encodeFrame,
+  /// predictCalibrated). Throws semloc::Error naming the file on a bad PCD
+  /// or a frame those checks refuse; the smoother's state is then unchanged.
   Localization localize(const std::string& pcd_path);
   /// Restart the smoother (a new walk).
   void reset();
@@ -77,6 +83,7 @@ class Localizer {
   TrainedRun run_;
   std::unique_ptr<Detector> detector_;
   std::unique_ptr<Feature> feature_;
+  std::string keypoints_of_;  // whose keypoints, in describeFrame's errors: "detector NAME"
   std::unique_ptr<OnlineSmoother> smoother_;
   SmoothChoice choice_;
 };

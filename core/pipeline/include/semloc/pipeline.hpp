@@ -67,6 +67,37 @@ std::shared_ptr<const Normals> normalsFor(const Feature& f, const FrameCloud& fr
 void checkFeatureOutput(const FeatureOutput& o, int dim, const std::string& path, const std::string& feature,
                         std::size_t nkp);
 
+/// detect's step for one frame, the detect stage's and localize's: the
+/// detector's keypoints, refused naming the frame unless its arrays agree
+/// (3 coordinates and one response per keypoint index).
+KeypointList detectFrame(const Detector& d, const FrameCloud& frame, const std::string& detector);
+
+/// describe's step for one frame of a local feature, the describe stage's and
+/// localize's: into `out` (reset), the descriptors of `f` (named `feature`, of
+/// dimension `dim`) at the keypoints `k` of `frame`. Refused naming the frame
+/// when a keypoint index is beyond the cloud (`keypoints_of` says whose
+/// keypoints: the keypoints file, "detector NAME"). A frame without keypoints
+/// has no descriptors (its normals are not computed); else the feature's
+/// normals (normalsFor: computed once per frame and normal parameters, so a
+/// caller may have asked for them already), the feature, checkFeatureOutput.
+void describeFrame(const Feature& f, const std::string& feature, int dim, const FrameCloud& frame,
+                   const KeypointList& k, const Params& normal_params, const std::string& keypoints_of,
+                   FeatureOutput& out);
+
+/// describe's step for one frame of a global feature (describeGlobal's and
+/// localize's): into `out` (reset), at most one descriptor of `frame`, checked
+/// by checkFeatureOutput; several are refused naming the frame.
+void describeGlobalFrame(const Feature& f, const std::string& feature, int dim, const FrameCloud& frame,
+                         const Params& normal_params, FeatureOutput& out);
+
+/// encode's check that descriptors of `feature` and dimension `dim` can be
+/// encoded with the dictionary (same feature and dimension), before a frame is
+/// read: throws naming `path` (encode: the descriptors file; localize: the
+/// model, whose recipe makes the descriptors, and then `dictionary_path` is
+/// named too).
+void checkDictionaryFits(const std::string& feature, std::size_t dim, const Dictionary& dict, const std::string& path,
+                         const std::string& dictionary_path = "");
+
 /// describe's one-line warning when more than half of the keypoints were
 /// dropped, with the likely cause (the support radius against the point
 /// spacing); empty otherwise. feature_params: the feature's resolved params.
