@@ -14,7 +14,7 @@ option(SEMLOC_BUILD_TESTS "Build the GoogleTest suite" ON)
 # PCL brings Eigen and the compile flags (SSE etc.) it was built with; we add none.
 find_package(PCL 1.13 REQUIRED COMPONENTS common io search kdtree features keypoints filters)
 find_package(HDF5 REQUIRED COMPONENTS C CXX)
-find_package(ZLIB REQUIRED)  # the deflate filter of our chunks, applied in parallel (h5io.cpp)
+find_package(ZLIB REQUIRED)  # the deflate filter of our chunks, applied in parallel (core/io/src/h5_filters.cpp)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(CLI11 REQUIRED)
