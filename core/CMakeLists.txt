@@ -48,12 +48,17 @@ semloc_layer(base PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS TBB::tbb
 target_compile_definitions(semloc_base PUBLIC SEMLOC_VERSION="${PROJECT_VERSION}")
 semloc_layer(io LAYERS base PUBLIC_LIBS semloc_pcl semloc_hdf5 PRIVATE_LIBS ZLIB::ZLIB PkgConfig::STB PkgConfig::TURBOJPEG PkgConfig::MATIO)
 semloc_layer(geometry LAYERS io base)
-# The pair-feature loops: vectorized (-O3; sqrt without errno; selects
+# The pair-feature loops (RadiusGrid, ReplayTable, the pair kernel, the
+# FPFH / PFH / PFHRGB descriptors): vectorized (-O3; sqrt without errno; selects
 # if-converted, as no FP trap is enabled) and with no fused multiply-add (the
 # float operations of PCL, on every target). None of these changes a value,
 # and none is an ISA flag: PCL's flags stay the only ones (Eigen alignment).
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_features.cpp
+  set_source_files_properties(
+    ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/radius_grid.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/replay_table.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_kernels.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_descriptors.cpp
     PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 endif()
 semloc_layer(learn LAYERS io base)
