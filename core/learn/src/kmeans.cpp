@@ -362,423 +362,607 @@ void assignNearest(const float* x, std::size_t n, const float* centroids, std::s
   });
 }
 
+namespace {
+
+// ---- the phases of kmeans(), in the order it runs them
+
+/// The Hamerly bounds' arithmetic: the relative (eps) and absolute (abs)
+/// rounding of sqdist, and the rounding of the bounds' own double arithmetic.
+struct BoundsMath {
+  double abs = 0, eps = 0;
+  static constexpr double up = 1.0 + 1e-12, down = 1.0 - 1e-12;
+  double upperOf(float f) const { return std::sqrt((double(f) + abs) / (1.0 - eps)) * up; }
+  double lowerOf(double f) const { return f > abs ? std::sqrt((f - abs) / (1.0 + eps)) * down : 0.0; }
+  bool decided(double u, double l) const {
+    return u * u * (1.0 + eps + 1e-12) + 2.0 * abs < l * l * (1.0 - eps - 1e-12);  // false for NaN
+  }
+};
+
+/// The three largest centroid moves of the last update: what the lower bounds lose.
+struct TopMoves {
+  std::size_t k = 0;
+  std::size_t top[3] = {0, 0, 0};
+  double mtop[3] = {0, 0, 0};
+  // the largest move of a centroid but a and b
+  double except(std::uint32_t a, std::uint32_t b) const {
+    for (int q = 0; q < 3; ++q)
+      if (top[q] != a && top[q] != b) return top[q] == k ? 0.0 : mtop[q];
+    return 0.0;
+  }
+};
+
+/// One block's label changes during a pass: the clusters a label entered or
+/// left (dirt, k flags) and how many labels changed.
+struct BlockLabels {
+  std::uint32_t* labels;
+  char* dirt;
+  bool first_pass;
+  std::uint64_t changed = 0;
+  void relabel(std::size_t i, std::uint32_t to) {
+    if (!first_pass && to != labels[i]) {
+      dirt[labels[i]] = 1;
+      ++changed;
+    }
+    dirt[to] = 1;
+    labels[i] = to;
+  }
+};
+
+/// Per-thread buffers of a block's reassignment.
+struct QueueScratch {
+  Scratch sc;
+  std::vector<std::uint32_t> queue, qlabel, qlabel2;
+  std::vector<float> qx, qxc, qd;
+  std::vector<double> qnx, qsec, qrest;
+};
+
+/// One k-means run: the sample, the seeding's and Lloyd's state.
+class KMeansRun {
+ public:
+  KMeansRun(const float* all, std::size_t n_all, std::size_t dim, const KMeansOptions& o);
+  void seedPlusPlus(std::mt19937_64& rng);
+  void lloyd();
+  KMeansResult finish();
+
+ private:
+  const float* row(std::size_t i) const { return data_ + i * dim_; }
+  static std::size_t blockOf(std::size_t b) { return b / kBlock; }
+  Centred centredAt(std::size_t i) const {
+    return xc_.empty() ? Centred{} : Centred{xc_.data() + i * dim_, nx_.data() + i};
+  }
+  // sampling and the sample's statistics
+  void sampleRows(const float* all, std::size_t n_all);
+  void measureSpread();
+  void centreSample();
+  // seeding
+  void drawCandidates(std::mt19937_64& rng, std::size_t trials, std::vector<double>& cum, std::vector<std::size_t>& ids);
+  void candidatePotentials(const std::vector<std::size_t>& ids, std::vector<float>& trial_rows, std::vector<float>& cand,
+                           std::vector<double>& bpot);
+  std::size_t bestCandidate(std::size_t T, const std::vector<double>& bpot) const;
+  // Lloyd
+  void allocateLloyd();
+  TopMoves topMoves() const;
+  void halfSeparations();
+  void assignBlock(std::uint32_t it, const Reference& ref, const TopMoves& moves, std::size_t b0, std::size_t b1,
+                   std::vector<char>& bskipped);
+  void screenBlock(const TopMoves& moves, std::size_t b0, std::size_t b1, BlockLabels& bl,
+                   std::vector<std::uint32_t>& queue, std::vector<char>& bskipped);
+  void reassignQueued(const Reference& ref, std::size_t b0, std::size_t b1, BlockLabels& bl, QueueScratch& t);
+  void blockSums(std::size_t b, std::size_t b0, std::size_t b1, const char* dirt);
+  std::uint64_t reduceTotals();
+  void moveCentroids();
+  std::size_t farthestFree(std::vector<char>& taken);
+  void refreshD2();
+
+  const std::size_t dim_, k_;
+  const KMeansOptions& o_;
+  std::size_t n_ = 0, blocks_ = 0;
+  std::vector<float> picked_;
+  const float* data_ = nullptr;
+  KMeansResult r_;
+  std::vector<double> mu_;
+  std::vector<float> mean_;
+  double shift_tol_ = 0, rel_ = 0;
+  BoundsMath bm_;
+  std::vector<float> d2_;
+  std::vector<float> xc_;
+  std::vector<double> nx_;
+  // Lloyd's state
+  std::vector<double> bsum_, binert_;
+  std::vector<std::uint64_t> bcount_;
+  std::vector<char> bdirty_;
+  std::vector<std::uint64_t> bchanged_;
+  std::vector<std::uint32_t> labels_;
+  std::vector<std::uint32_t> label2_;  // a runner-up centroid of each point
+  std::vector<double> ub_, lb_, lb2_, half_;
+  std::vector<double> sum_, move_;  // move: the last shift of each centroid, real distance
+  std::vector<std::uint64_t> count_;
+  std::vector<char> dirty_;
+  bool d2_exact_ = true;  // d2[i] = sqdist to labels[i]'s current centroid for every i
+  double shift_ = std::numeric_limits<double>::infinity();
+};
+
+KMeansRun::KMeansRun(const float* all, std::size_t n_all, std::size_t dim, const KMeansOptions& o)
+    : dim_(dim), k_(o.k), o_(o) {
+  sampleRows(all, n_all);
+  r_.samples = n_;
+  r_.centroids.assign(k_ * dim_, 0.f);
+  measureSpread();
+  blocks_ = (n_ + kBlock - 1) / kBlock;
+}
+
+// seeded subsample, kept in input order (no copy when every row is used)
+void KMeansRun::sampleRows(const float* all, std::size_t n_all) {
+  n_ = n_all;
+  data_ = all;
+  if (o_.max_samples > 0 && n_all > o_.max_samples) {
+    n_ = o_.max_samples;
+    picked_.reserve(n_ * dim_);
+    SelectionSampler sampler(n_all, n_, o_.seed);
+    for (std::size_t i = 0; i < n_all; ++i)
+      if (sampler.take()) picked_.insert(picked_.end(), all + i * dim_, all + (i + 1) * dim_);
+    data_ = picked_.data();
+  }
+}
+
+// the data's mean (the centre of the products) and the tolerance's scale:
+// the mean over the dimensions of the per-dimension variance
+void KMeansRun::measureSpread() {
+  mean_ = meanRow(data_, n_, dim_, &mu_);
+  double var = 0;
+  std::vector<double> v(dim_, 0.0);
+  for (std::size_t i = 0; i < n_; ++i)
+    for (std::size_t j = 0; j < dim_; ++j) {
+      const double d = double(row(i)[j]) - mu_[j];
+      v[j] += d * d;
+    }
+  for (std::size_t j = 0; j < dim_; ++j) var += v[j] / double(n_);
+  var /= double(std::max<std::size_t>(dim_, 1));
+  shift_tol_ = o_.tolerance * var;
+}
+
+// the rows centred on the mean once (with their squared norms) for the k
+// steps of the seeding and the passes, unless that copy of the sample would be large
+void KMeansRun::centreSample() {
+  if (n_ * dim_ > kKeepCentred) return;
+  xc_.resize(n_ * dim_);
+  nx_.resize(n_);
+  parallelBlocks(n_, kBlock, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t i = b0; i < b1; ++i) nx_[i] = centre(row(i), mean_.data(), dim_, xc_.data() + i * dim_);
+  });
+}
+
+// ---- greedy k-means++ seeding (Arthur & Vassilvitskii; scikit-learn's
+// variant): each step draws 2 + floor(ln k) candidates with probability
+// proportional to D² and keeps the one that leaves the smallest potential.
+// Every D² is an exact sqdist; the products only skip the distances that
+// provably cannot lower it.
+void KMeansRun::seedPlusPlus(std::mt19937_64& rng) {
+  d2_.resize(n_);
+  const std::size_t first = static_cast<std::size_t>(rng() % n_);
+  std::copy_n(row(first), dim_, r_.centroids.data());
+  parallelFor(n_, [&](std::size_t i) { d2_[i] = sqdist(row(i), r_.centroids.data(), dim_); }, 256);
+  const std::size_t trials = 2 + static_cast<std::size_t>(std::floor(std::log(double(k_))));
+  std::vector<double> cum(n_), bpot(blocks_ * trials);
+  std::vector<float> cand(trials * n_), trial_rows(trials * dim_);
+  std::vector<std::size_t> ids;
+  rel_ = relBound(dim_);
+  bm_.abs = absBound(dim_);
+  centreSample();
+  for (std::size_t c = 1; c < k_; ++c) {
+    drawCandidates(rng, trials, cum, ids);
+    candidatePotentials(ids, trial_rows, cand, bpot);
+    const std::size_t best = bestCandidate(ids.size(), bpot);
+    std::copy_n(row(ids[best]), dim_, r_.centroids.data() + c * dim_);
+    std::copy_n(cand.data() + best * n_, n_, d2_.data());
+  }
+}
+
+// the candidates of one seeding step, drawn with probability proportional to D²
+void KMeansRun::drawCandidates(std::mt19937_64& rng, std::size_t trials, std::vector<double>& cum,
+                               std::vector<std::size_t>& ids) {
+  double acc = 0;
+  for (std::size_t i = 0; i < n_; ++i) cum[i] = acc += d2_[i];
+  const double total = acc;
+  ids.clear();
+  if (total > 0) {
+    for (std::size_t t = 0; t < trials; ++t) {
+      const double target = uniform01(rng) * total;
+      std::size_t i = static_cast<std::size_t>(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin());
+      if (i >= n_) {  // rounding at the very end: the last point with mass
+        i = n_ - 1;
+        while (i > 0 && d2_[i] <= 0) --i;
+      }
+      ids.push_back(i);
+    }
+  } else {
+    ids.push_back(static_cast<std::size_t>(rng() % n_));  // all points coincide with centroids
+  }
+}
+
+// cand[t * n + i]: point i's D² were candidate t added; bpot: their sums per block
+void KMeansRun::candidatePotentials(const std::vector<std::size_t>& ids, std::vector<float>& trial_rows,
+                                    std::vector<float>& cand, std::vector<double>& bpot) {
+  const std::size_t T = ids.size();
+  for (std::size_t t = 0; t < T; ++t) std::copy_n(row(ids[t]), dim_, trial_rows.data() + t * dim_);
+  const Reference ref = makeReference(trial_rows.data(), T, dim_, mean_.data());
+  const bool direct = dim_ <= kDirectSeedDim;
+  const double rel = rel_, abs = bm_.abs;
+  parallelBlocks(n_, kBlock, [&](std::size_t b0, std::size_t b1) {
+    thread_local Scratch s;
+    double* pot = bpot.data() + blockOf(b0) * T;
+    std::fill(pot, pot + T, 0.0);
+    for (std::size_t r0 = b0; r0 < b1; r0 += kRows) {
+      const std::size_t rows = std::min(kRows, b1 - r0);
+      const bool use_products = ref.finite && !direct;
+      if (use_products) products(row(r0), rows, ref, mean_.data(), dim_, s, centredAt(r0));
+      for (std::size_t ii = 0; ii < rows; ++ii) {
+        const std::size_t i = r0 + ii;
+        const bool est = use_products && s.nxp[ii] < kHuge;
+        for (std::size_t t = 0; t < T; ++t) {
+          float v = d2_[i];
+          bool exact = true;
+          if (est) {  // skipped when even the lower bound is beyond d2[i]
+            const double nn = s.nxp[ii] + ref.norm[t];
+            const double lower = nn - 2.0 * double(s.p[ii * T + t]) - (rel * nn + abs);
+            exact = !(lower > double(d2_[i]));
+          }
+          if (exact) v = std::min(d2_[i], sqdist(row(i), trial_rows.data() + t * dim_, dim_));
+          cand[t * n_ + i] = v;
+          pot[t] += v;
+        }
+      }
+    }
+  });
+}
+
+// the candidate of the smallest potential (reduced in block order; the first on ties)
+std::size_t KMeansRun::bestCandidate(std::size_t T, const std::vector<double>& bpot) const {
+  std::size_t best = 0;
+  double best_pot = std::numeric_limits<double>::infinity();
+  for (std::size_t t = 0; t < T; ++t) {
+    double p = 0;
+    for (std::size_t b = 0; b < blocks_; ++b) p += bpot[b * T + t];
+    if (p < best_pot) {
+      best_pot = p;
+      best = t;
+    }
+  }
+  return best;
+}
+
+// ---- Lloyd
+// Each pass assigns every point to its nearest centroid (which also gives the
+// statistics of the current centroids), then stops or moves the centroids:
+// at most max_iterations moves, so the result's statistics always describe
+// the centroids returned. It stops when no assignment changed, or when the
+// last move shifted the centroids by at most shift_tol (squared, summed).
+//
+// The assignments are the exact scan's (nearestCentroid) at every pass, but
+// most points skip it (Hamerly, "Making k-means even faster", 2010): u[i]
+// bounds the distance to the point's centroid from above, l[i] the distance
+// to every other one from below, both as real (not rounded) distances, and
+// both moved by the centroid shifts after each move. When
+// u²(1+ε) + a < l²(1-ε) - a, where ε and a bound the relative and absolute
+// rounding of sqdist, the scan's float distances still rank the point's
+// centroid strictly first: its label stands. Otherwise u is tightened with
+// sqdist and, if still undecided, the point is assigned again (by the
+// products, which also give a new l). So labels, sums and centroids are
+// those of the plain algorithm, bit for bit, pass after pass.
+//
+// Sums are kept per block and cluster (in point order, as the plain
+// reduction) and recomputed only where a label entered or left; a centroid
+// whose cluster did not change is not recomputed (it would not move).
+void KMeansRun::lloyd() {
+  allocateLloyd();
+  const std::uint32_t max_moves = std::max<std::uint32_t>(1, o_.max_iterations);
+  for (std::uint32_t it = 0;; ++it) {
+    const Reference ref = makeReference(r_.centroids.data(), k_, dim_, mean_.data());
+    const TopMoves moves = topMoves();
+    if (it > 0) halfSeparations();
+    std::vector<char> bskipped(blocks_, 0);
+    parallelBlocks(n_, kBlock,
+                   [&](std::size_t b0, std::size_t b1) { assignBlock(it, ref, moves, b0, b1, bskipped); });
+    bool skipped_any = false;
+    for (std::size_t b = 0; b < blocks_; ++b) skipped_any = skipped_any || bskipped[b];
+    if (skipped_any) d2_exact_ = false;
+    const std::uint64_t changed = reduceTotals();
+    r_.iterations = std::min(it + 1, max_moves);
+    const bool converged = it > 0 && (changed == 0 || shift_ <= shift_tol_);
+    if (converged || it == max_moves) break;
+    moveCentroids();
+  }
+}
+
+void KMeansRun::allocateLloyd() {
+  bm_.eps = 2.0 * double(dim_ + 8) * 0x1.0p-24;  // ≥ twice γ_{d+3}, sqdist's relative rounding
+  bsum_.assign(blocks_ * k_ * dim_, 0.0);
+  binert_.assign(blocks_, 0.0);
+  bcount_.assign(blocks_ * k_, 0);
+  bdirty_.assign(blocks_ * k_, 1);
+  bchanged_.assign(blocks_, 0);
+  labels_.assign(n_, 0);
+  label2_.assign(n_, 0);
+  ub_.assign(n_, 0.0);
+  lb_.assign(n_, 0.0);
+  lb2_.assign(n_, 0.0);
+  half_.assign(k_, 0.0);
+  sum_.assign(k_ * dim_, 0.0);
+  move_.assign(k_, 0.0);
+  count_.assign(k_, 0);
+  dirty_.assign(k_, 1);
+}
+
+// the three largest moves: what the lower bounds lose
+TopMoves KMeansRun::topMoves() const {
+  TopMoves t;
+  t.k = k_;
+  std::fill(t.top, t.top + 3, k_);
+  for (std::size_t c = 0; c < k_; ++c) {
+    double m = move_[c];
+    std::size_t at = c;
+    for (int q = 0; q < 3; ++q)
+      if (t.top[q] == k_ || m > t.mtop[q]) {
+        std::swap(m, t.mtop[q]);
+        std::swap(at, t.top[q]);
+        if (at == k_) break;
+      }
+  }
+  return t;
+}
+
+// half the distance from each centroid to the nearest other one, from
+// below: a point within it of its centroid (ρ-scaled) is decided too
+// (Hamerly's s; ‖x - c_j‖ ≥ ‖c_a - c_j‖ - ‖x - c_a‖ ≥ 2 s_a - u)
+void KMeansRun::halfSeparations() {
+  parallelFor(k_, [&](std::size_t a) {
+    double best = std::numeric_limits<double>::infinity();
+    const float* ca = r_.centroids.data() + a * dim_;
+    for (std::size_t c = 0; c < k_; ++c) {
+      if (c == a) continue;
+      const float* cc = r_.centroids.data() + c * dim_;
+      double m = 0;
+      for (std::size_t j = 0; j < dim_; ++j) {
+        const double d = double(ca[j]) - double(cc[j]);
+        m += d * d;
+      }
+      best = std::min(best, m);
+    }
+    half_[a] = 0.5 * std::sqrt(best) * BoundsMath::down;
+  }, 4);
+}
+
+// One block of a pass: the labels of its points (kept by the bounds or
+// assigned again), then its sums and counts of the clusters that changed.
+void KMeansRun::assignBlock(std::uint32_t it, const Reference& ref, const TopMoves& moves, std::size_t b0,
+                            std::size_t b1, std::vector<char>& bskipped) {
+  const std::size_t b = blockOf(b0);
+  thread_local QueueScratch t;
+  BlockLabels bl{labels_.data(), bdirty_.data() + b * k_, it == 0};
+  t.queue.clear();
+  if (it == 0) {
+    for (std::size_t i = b0; i < b1; ++i) t.queue.push_back(static_cast<std::uint32_t>(i));
+  } else {
+    screenBlock(moves, b0, b1, bl, t.queue, bskipped);
+  }
+  reassignQueued(ref, b0, b1, bl, t);
+  bchanged_[b] = bl.changed;
+  blockSums(b, b0, b1, bl.dirt);
+}
+
+// The block's points whose label the bounds (moved by the last shifts) or one
+// or two exact distances decide; the others are queued for reassignment.
+void KMeansRun::screenBlock(const TopMoves& moves, std::size_t b0, std::size_t b1, BlockLabels& bl,
+                            std::vector<std::uint32_t>& queue, std::vector<char>& bskipped) {
+  constexpr double up = BoundsMath::up, down = BoundsMath::down;
+  const std::size_t b = blockOf(b0);
+  for (std::size_t i = b0; i < b1; ++i) {
+    const std::uint32_t a = labels_[i], a2 = label2_[i];
+    double u = (ub_[i] + move_[a]) * up;
+    const double l2 = std::max(0.0, lb2_[i] - move_[a2]) * down;    // to label2's centroid
+    const double l = std::max(0.0, lb_[i] - moves.except(a, a2)) * down;  // to every other one
+    lb_[i] = l;
+    lb2_[i] = l2;
+    if (bm_.decided(u, std::max(std::min(l, l2), (2.0 * half_[a] - u) * down))) {
+      ub_[i] = u;
+      bskipped[b] = 1;
+      continue;
+    }
+    const float f = sqdist(row(i), r_.centroids.data() + a * dim_, dim_);
+    d2_[i] = f;
+    ub_[i] = u = bm_.upperOf(f);
+    const double sep = (2.0 * half_[a] - u) * down;
+    if (bm_.decided(u, std::max(std::min(l, l2), sep))) continue;
+    if (a2 != a && bm_.decided(u, std::max(l, sep))) {
+      // only label2's centroid can be as near: the scan picks one of the two
+      const float f2 = sqdist(row(i), r_.centroids.data() + a2 * dim_, dim_);
+      if (f2 < f || (f2 == f && a2 < a)) {
+        bl.relabel(i, a2);
+        label2_[i] = a;
+        d2_[i] = f2;
+        ub_[i] = bm_.upperOf(f2);
+        lb2_[i] = bm_.lowerOf(double(f));
+      } else {
+        lb2_[i] = bm_.lowerOf(double(f2));
+      }
+      continue;
+    }
+    queue.push_back(static_cast<std::uint32_t>(i));
+  }
+}
+
+// assign the undecided points again: the whole block when most are, else a gathered copy
+void KMeansRun::reassignQueued(const Reference& ref, std::size_t b0, std::size_t b1, BlockLabels& bl,
+                               QueueScratch& t) {
+  const std::size_t q = t.queue.size();
+  if (q == 0) return;
+  const bool whole = 2 * q >= b1 - b0;
+  const std::size_t rows_q = whole ? b1 - b0 : q;
+  t.qlabel.resize(rows_q);
+  t.qlabel2.resize(rows_q);
+  t.qd.resize(rows_q);
+  t.qsec.resize(rows_q);
+  t.qrest.resize(rows_q);
+  const Runner run{t.qlabel2.data(), t.qsec.data(), t.qrest.data()};
+  if (whole) {
+    assignRows(row(b0), b1 - b0, ref, mean_.data(), dim_, t.qlabel.data(), t.qd.data(), t.sc, &run, centredAt(b0));
+    for (std::size_t j = 0; j < q; ++j) {  // keep the queued ones only: the others are decided
+      const std::size_t ii = t.queue[j] - b0;
+      t.qlabel[j] = t.qlabel[ii];
+      t.qlabel2[j] = t.qlabel2[ii];
+      t.qd[j] = t.qd[ii];
+      t.qsec[j] = t.qsec[ii];
+      t.qrest[j] = t.qrest[ii];
+    }
+  } else {
+    t.qx.resize(q * dim_);
+    for (std::size_t j = 0; j < q; ++j) std::copy_n(row(t.queue[j]), dim_, t.qx.data() + j * dim_);
+    Centred pre;
+    if (!xc_.empty()) {
+      t.qxc.resize(q * dim_);
+      t.qnx.resize(q);
+      for (std::size_t j = 0; j < q; ++j) {
+        std::copy_n(xc_.data() + std::size_t(t.queue[j]) * dim_, dim_, t.qxc.data() + j * dim_);
+        t.qnx[j] = nx_[t.queue[j]];
+      }
+      pre = Centred{t.qxc.data(), t.qnx.data()};
+    }
+    assignRows(t.qx.data(), q, ref, mean_.data(), dim_, t.qlabel.data(), t.qd.data(), t.sc, &run, pre);
+  }
+  for (std::size_t j = 0; j < q; ++j) {
+    const std::size_t i = t.queue[j];
+    bl.relabel(i, t.qlabel[j]);
+    label2_[i] = t.qlabel2[j];
+    d2_[i] = t.qd[j];
+    ub_[i] = bm_.upperOf(t.qd[j]);
+    lb2_[i] = bm_.lowerOf(t.qsec[j]);
+    lb_[i] = bm_.lowerOf(t.qrest[j]);
+  }
+}
+
+// the block's sums and counts of the clusters a label entered or left
+void KMeansRun::blockSums(std::size_t b, std::size_t b0, std::size_t b1, const char* dirt) {
+  bool any = false;
+  for (std::size_t c = 0; c < k_; ++c) any = any || dirt[c];
+  if (!any) return;
+  double* s = bsum_.data() + b * k_ * dim_;
+  std::uint64_t* cnt = bcount_.data() + b * k_;
+  for (std::size_t c = 0; c < k_; ++c)
+    if (dirt[c]) {
+      std::fill(s + c * dim_, s + (c + 1) * dim_, 0.0);
+      cnt[c] = 0;
+    }
+  for (std::size_t i = b0; i < b1; ++i) {
+    const std::uint32_t l = labels_[i];
+    if (!dirt[l]) continue;
+    ++cnt[l];
+    const float* x = row(i);
+    double* sl = s + l * dim_;
+    for (std::size_t j = 0; j < dim_; ++j) sl[j] += x[j];
+  }
+}
+
+// the totals of the clusters that changed, reduced in block order; the
+// number of labels that changed
+std::uint64_t KMeansRun::reduceTotals() {
+  std::uint64_t changed = 0;
+  for (std::size_t b = 0; b < blocks_; ++b) changed += bchanged_[b];
+  for (std::size_t c = 0; c < k_; ++c) {
+    bool d = false;
+    for (std::size_t b = 0; b < blocks_; ++b) d = d || bdirty_[b * k_ + c];
+    dirty_[c] = d;
+    if (!d) continue;
+    double* sc = sum_.data() + c * dim_;
+    std::fill(sc, sc + dim_, 0.0);
+    count_[c] = 0;
+    for (std::size_t b = 0; b < blocks_; ++b) {
+      const double* bs = bsum_.data() + (b * k_ + c) * dim_;
+      for (std::size_t j = 0; j < dim_; ++j) sc[j] += bs[j];
+      count_[c] += bcount_[b * k_ + c];
+    }
+  }
+  std::fill(bdirty_.begin(), bdirty_.end(), 0);
+  return changed;
+}
+
+// update; an empty cluster takes the point farthest from its centroid
+void KMeansRun::moveCentroids() {
+  shift_ = 0;
+  std::vector<char> taken;
+  if (std::find(count_.begin(), count_.end(), std::uint64_t(0)) != count_.end()) refreshD2();  // before any move
+  for (std::size_t c = 0; c < k_; ++c) {
+    if (count_[c] > 0 && !dirty_[c]) {  // same members, same mean: it does not move
+      move_[c] = 0.0;
+      continue;
+    }
+    float* cc = r_.centroids.data() + c * dim_;
+    std::vector<float> old(cc, cc + dim_);
+    if (count_[c] > 0) {
+      for (std::size_t j = 0; j < dim_; ++j) cc[j] = static_cast<float>(sum_[c * dim_ + j] / double(count_[c]));
+    } else {
+      std::copy_n(row(farthestFree(taken)), dim_, cc);
+    }
+    double m = 0;
+    for (std::size_t j = 0; j < dim_; ++j) {
+      const double d = double(cc[j]) - double(old[j]);
+      m += d * d;
+    }
+    shift_ += m;
+    move_[c] = std::sqrt(m) * BoundsMath::up;
+  }
+  if (!taken.empty()) d2_exact_ = false;  // d2[far] = 0 below, not its distance
+}
+
+// the point farthest from its centroid not taken by another empty cluster yet; taken from now on
+std::size_t KMeansRun::farthestFree(std::vector<char>& taken) {
+  if (taken.empty()) taken.assign(n_, 0);
+  std::size_t far = 0;
+  float fd = -1.f;
+  for (std::size_t i = 0; i < n_; ++i)
+    if (!taken[i] && d2_[i] > fd) {
+      fd = d2_[i];
+      far = i;
+    }
+  taken[far] = 1;
+  d2_[far] = 0.f;
+  return far;
+}
+
+void KMeansRun::refreshD2() {
+  if (d2_exact_) return;
+  parallelBlocks(n_, kBlock, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t i = b0; i < b1; ++i) d2_[i] = sqdist(row(i), r_.centroids.data() + labels_[i] * dim_, dim_);
+  });
+  d2_exact_ = true;
+}
+
+// the statistics of the last pass: exact distances, reduced in block order
+KMeansResult KMeansRun::finish() {
+  refreshD2();
+  parallelBlocks(n_, kBlock, [&](std::size_t b0, std::size_t b1) {
+    double in = 0;
+    for (std::size_t i = b0; i < b1; ++i) in += d2_[i];
+    binert_[blockOf(b0)] = in;
+  });
+  double inertia = 0;
+  for (std::size_t b = 0; b < blocks_; ++b) inertia += binert_[b];
+  r_.inertia = inertia;
+  r_.cluster_size = count_;
+  return std::move(r_);
+}
+
+}  // namespace
+
 KMeansResult kmeans(const float* all, std::size_t n_all, std::size_t dim, const KMeansOptions& o) {
   if (o.k == 0) throw Error("k-means: k must be positive");
   if (n_all < o.k)
     throw Error("k-means: " + std::to_string(n_all) + " descriptors cannot make " + std::to_string(o.k) +
                 " clusters");
   std::mt19937_64 rng(o.seed);
-
-  // seeded subsample, kept in input order (no copy when every row is used)
-  std::size_t n = n_all;
-  std::vector<float> picked;
-  const float* data = all;
-  if (o.max_samples > 0 && n_all > o.max_samples) {
-    n = o.max_samples;
-    picked.reserve(n * dim);
-    SelectionSampler sampler(n_all, n, o.seed);
-    for (std::size_t i = 0; i < n_all; ++i)
-      if (sampler.take()) picked.insert(picked.end(), all + i * dim, all + (i + 1) * dim);
-    data = picked.data();
-  }
-  auto row = [&](std::size_t i) { return data + i * dim; };
-
-  const std::size_t k = o.k;
-  KMeansResult r;
-  r.samples = n;
-  r.centroids.assign(k * dim, 0.f);
-
-  // the data's mean (the centre of the products) and the tolerance's scale:
-  // the mean over the dimensions of the per-dimension variance
-  std::vector<double> mu;
-  const std::vector<float> mean = meanRow(data, n, dim, &mu);
-  double var = 0;
-  {
-    std::vector<double> v(dim, 0.0);
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j < dim; ++j) {
-        const double d = double(row(i)[j]) - mu[j];
-        v[j] += d * d;
-      }
-    for (std::size_t j = 0; j < dim; ++j) var += v[j] / double(n);
-    var /= double(std::max<std::size_t>(dim, 1));
-  }
-  const double shift_tol = o.tolerance * var;
-
-  const std::size_t blocks = (n + kBlock - 1) / kBlock;
-  auto blockOf = [](std::size_t b) { return b / kBlock; };
-
-  // ---- greedy k-means++ seeding (Arthur & Vassilvitskii; scikit-learn's
-  // variant): each step draws 2 + floor(ln k) candidates with probability
-  // proportional to D² and keeps the one that leaves the smallest potential.
-  // Every D² is an exact sqdist; the products only skip the distances that
-  // provably cannot lower it.
-  std::vector<float> d2(n);
-  const std::size_t first = static_cast<std::size_t>(rng() % n);
-  std::copy_n(row(first), dim, r.centroids.data());
-  parallelFor(n, [&](std::size_t i) { d2[i] = sqdist(row(i), r.centroids.data(), dim); }, 256);
-  const std::size_t trials = 2 + static_cast<std::size_t>(std::floor(std::log(double(k))));
-  std::vector<double> cum(n), bpot(blocks * trials);
-  std::vector<float> cand(trials * n), trial_rows(trials * dim);
-  std::vector<std::size_t> ids;
-  const double rel = relBound(dim), abs = absBound(dim);
-  // the rows centred on the mean once (with their squared norms) for the k
-  // steps of the seeding and the passes, unless that copy of the sample would be large
-  std::vector<float> xc;
-  std::vector<double> nx;
-  if (n * dim <= kKeepCentred) {
-    xc.resize(n * dim);
-    nx.resize(n);
-    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t i = b0; i < b1; ++i) nx[i] = centre(row(i), mean.data(), dim, xc.data() + i * dim);
-    });
-  }
-  auto centredAt = [&](std::size_t i) { return xc.empty() ? Centred{} : Centred{xc.data() + i * dim, nx.data() + i}; };
-  for (std::size_t c = 1; c < k; ++c) {
-    double acc = 0;
-    for (std::size_t i = 0; i < n; ++i) cum[i] = acc += d2[i];
-    const double total = acc;
-    ids.clear();
-    if (total > 0) {
-      for (std::size_t t = 0; t < trials; ++t) {
-        const double target = uniform01(rng) * total;
-        std::size_t i = static_cast<std::size_t>(std::upper_bound(cum.begin(), cum.end(), target) - cum.begin());
-        if (i >= n) {  // rounding at the very end: the last point with mass
-          i = n - 1;
-          while (i > 0 && d2[i] <= 0) --i;
-        }
-        ids.push_back(i);
-      }
-    } else {
-      ids.push_back(static_cast<std::size_t>(rng() % n));  // all points coincide with centroids
-    }
-    const std::size_t T = ids.size();
-    for (std::size_t t = 0; t < T; ++t) std::copy_n(row(ids[t]), dim, trial_rows.data() + t * dim);
-    const Reference ref = makeReference(trial_rows.data(), T, dim, mean.data());
-    const bool direct = dim <= kDirectSeedDim;
-    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
-      thread_local Scratch s;
-      double* pot = bpot.data() + blockOf(b0) * T;
-      std::fill(pot, pot + T, 0.0);
-      for (std::size_t r0 = b0; r0 < b1; r0 += kRows) {
-        const std::size_t rows = std::min(kRows, b1 - r0);
-        const bool use_products = ref.finite && !direct;
-        if (use_products) products(row(r0), rows, ref, mean.data(), dim, s, centredAt(r0));
-        for (std::size_t ii = 0; ii < rows; ++ii) {
-          const std::size_t i = r0 + ii;
-          const bool est = use_products && s.nxp[ii] < kHuge;
-          for (std::size_t t = 0; t < T; ++t) {
-            float v = d2[i];
-            bool exact = true;
-            if (est) {  // skipped when even the lower bound is beyond d2[i]
-              const double nn = s.nxp[ii] + ref.norm[t];
-              const double lower = nn - 2.0 * double(s.p[ii * T + t]) - (rel * nn + abs);
-              exact = !(lower > double(d2[i]));
-            }
-            if (exact) v = std::min(d2[i], sqdist(row(i), trial_rows.data() + t * dim, dim));
-            cand[t * n + i] = v;
-            pot[t] += v;
-          }
-        }
-      }
-    });
-    std::size_t best = 0;
-    double best_pot = std::numeric_limits<double>::infinity();
-    for (std::size_t t = 0; t < T; ++t) {
-      double p = 0;
-      for (std::size_t b = 0; b < blocks; ++b) p += bpot[b * T + t];
-      if (p < best_pot) {
-        best_pot = p;
-        best = t;
-      }
-    }
-    std::copy_n(row(ids[best]), dim, r.centroids.data() + c * dim);
-    std::copy_n(cand.data() + best * n, n, d2.data());
-  }
-
-  // ---- Lloyd
-  // Each pass assigns every point to its nearest centroid (which also gives the
-  // statistics of the current centroids), then stops or moves the centroids:
-  // at most max_iterations moves, so the result's statistics always describe
-  // the centroids returned. It stops when no assignment changed, or when the
-  // last move shifted the centroids by at most shift_tol (squared, summed).
-  //
-  // The assignments are the exact scan's (nearestCentroid) at every pass, but
-  // most points skip it (Hamerly, "Making k-means even faster", 2010): u[i]
-  // bounds the distance to the point's centroid from above, l[i] the distance
-  // to every other one from below, both as real (not rounded) distances, and
-  // both moved by the centroid shifts after each move. When
-  // u²(1+ε) + a < l²(1-ε) - a, where ε and a bound the relative and absolute
-  // rounding of sqdist, the scan's float distances still rank the point's
-  // centroid strictly first: its label stands. Otherwise u is tightened with
-  // sqdist and, if still undecided, the point is assigned again (by the
-  // products, which also give a new l). So labels, sums and centroids are
-  // those of the plain algorithm, bit for bit, pass after pass.
-  //
-  // Sums are kept per block and cluster (in point order, as the plain
-  // reduction) and recomputed only where a label entered or left; a centroid
-  // whose cluster did not change is not recomputed (it would not move).
-  const double eps = 2.0 * double(dim + 8) * 0x1.0p-24;  // ≥ twice γ_{d+3}, sqdist's relative rounding
-  const double up = 1.0 + 1e-12, down = 1.0 - 1e-12;    // the rounding of the bounds' own double arithmetic
-  auto upperOf = [&](float f) { return std::sqrt((double(f) + abs) / (1.0 - eps)) * up; };
-  auto lowerOf = [&](double f) { return f > abs ? std::sqrt((f - abs) / (1.0 + eps)) * down : 0.0; };
-  auto decided = [&](double u, double l) {
-    return u * u * (1.0 + eps + 1e-12) + 2.0 * abs < l * l * (1.0 - eps - 1e-12);  // false for NaN
-  };
-  std::vector<double> bsum(blocks * k * dim, 0.0), binert(blocks);
-  std::vector<std::uint64_t> bcount(blocks * k, 0);
-  std::vector<char> bdirty(blocks * k, 1);
-  std::vector<std::uint64_t> bchanged(blocks);
-  std::vector<std::uint32_t> labels(n);
-  std::vector<std::uint32_t> label2(n);          // a runner-up centroid of each point
-  std::vector<double> ub(n), lb(n), lb2(n), half(k, 0.0);
-  std::vector<double> sum(k * dim, 0.0), move(k, 0.0);  // move: the last shift of each centroid, real distance
-  std::vector<std::uint64_t> count(k, 0);
-  std::vector<char> dirty(k, 1);
-  bool d2_exact = true;  // d2[i] = sqdist to labels[i]'s current centroid for every i
-  const std::uint32_t max_moves = std::max<std::uint32_t>(1, o.max_iterations);
-  double shift = std::numeric_limits<double>::infinity();
-  auto refreshD2 = [&] {
-    if (d2_exact) return;
-    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
-      for (std::size_t i = b0; i < b1; ++i) d2[i] = sqdist(row(i), r.centroids.data() + labels[i] * dim, dim);
-    });
-    d2_exact = true;
-  };
-  for (std::uint32_t it = 0;; ++it) {
-    const Reference ref = makeReference(r.centroids.data(), k, dim, mean.data());
-    // the three largest moves: what the lower bounds lose
-    std::size_t top[3] = {k, k, k};
-    double mtop[3] = {0, 0, 0};
-    for (std::size_t c = 0; c < k; ++c) {
-      double m = move[c];
-      std::size_t at = c;
-      for (int q = 0; q < 3; ++q)
-        if (top[q] == k || m > mtop[q]) {
-          std::swap(m, mtop[q]);
-          std::swap(at, top[q]);
-          if (at == k) break;
-        }
-    }
-    auto moveExcept = [&](std::uint32_t a, std::uint32_t b) {  // the largest move of a centroid but a and b
-      for (int q = 0; q < 3; ++q)
-        if (top[q] != a && top[q] != b) return top[q] == k ? 0.0 : mtop[q];
-      return 0.0;
-    };
-    // half the distance from each centroid to the nearest other one, from
-    // below: a point within it of its centroid (ρ-scaled) is decided too
-    // (Hamerly's s; ‖x - c_j‖ ≥ ‖c_a - c_j‖ - ‖x - c_a‖ ≥ 2 s_a - u)
-    if (it > 0) {
-      parallelFor(k, [&](std::size_t a) {
-        double best = std::numeric_limits<double>::infinity();
-        const float* ca = r.centroids.data() + a * dim;
-        for (std::size_t c = 0; c < k; ++c) {
-          if (c == a) continue;
-          const float* cc = r.centroids.data() + c * dim;
-          double m = 0;
-          for (std::size_t j = 0; j < dim; ++j) {
-            const double d = double(ca[j]) - double(cc[j]);
-            m += d * d;
-          }
-          best = std::min(best, m);
-        }
-        half[a] = 0.5 * std::sqrt(best) * down;
-      }, 4);
-    }
-    bool skipped_any = false;
-    std::vector<char> bskipped(blocks, 0);
-    parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
-      const std::size_t b = blockOf(b0);
-      thread_local Scratch sc;
-      thread_local std::vector<std::uint32_t> queue, qlabel, qlabel2;
-      thread_local std::vector<float> qx, qxc, qd;
-      thread_local std::vector<double> qnx, qsec, qrest;
-      char* dirt = bdirty.data() + b * k;
-      std::uint64_t changed = 0;
-      auto relabel = [&](std::size_t i, std::uint32_t to) {
-        if (it > 0 && to != labels[i]) {
-          dirt[labels[i]] = 1;
-          ++changed;
-        }
-        dirt[to] = 1;
-        labels[i] = to;
-      };
-      queue.clear();
-      if (it == 0) {
-        for (std::size_t i = b0; i < b1; ++i) queue.push_back(static_cast<std::uint32_t>(i));
-      } else {
-        for (std::size_t i = b0; i < b1; ++i) {
-          const std::uint32_t a = labels[i], a2 = label2[i];
-          double u = (ub[i] + move[a]) * up;
-          const double l2 = std::max(0.0, lb2[i] - move[a2]) * down;    // to label2's centroid
-          const double l = std::max(0.0, lb[i] - moveExcept(a, a2)) * down;  // to every other one
-          lb[i] = l;
-          lb2[i] = l2;
-          if (decided(u, std::max(std::min(l, l2), (2.0 * half[a] - u) * down))) {
-            ub[i] = u;
-            bskipped[b] = 1;
-            continue;
-          }
-          const float f = sqdist(row(i), r.centroids.data() + a * dim, dim);
-          d2[i] = f;
-          ub[i] = u = upperOf(f);
-          const double sep = (2.0 * half[a] - u) * down;
-          if (decided(u, std::max(std::min(l, l2), sep))) continue;
-          if (a2 != a && decided(u, std::max(l, sep))) {
-            // only label2's centroid can be as near: the scan picks one of the two
-            const float f2 = sqdist(row(i), r.centroids.data() + a2 * dim, dim);
-            if (f2 < f || (f2 == f && a2 < a)) {
-              relabel(i, a2);
-              label2[i] = a;
-              d2[i] = f2;
-              ub[i] = upperOf(f2);
-              lb2[i] = lowerOf(double(f));
-            } else {
-              lb2[i] = lowerOf(double(f2));
-            }
-            continue;
-          }
-          queue.push_back(static_cast<std::uint32_t>(i));
-        }
-      }
-      // assign the undecided points again: the whole block when most are, else a gathered copy
-      const std::size_t q = queue.size();
-      if (q > 0) {
-        const bool whole = 2 * q >= b1 - b0;
-        const std::size_t rows_q = whole ? b1 - b0 : q;
-        qlabel.resize(rows_q);
-        qlabel2.resize(rows_q);
-        qd.resize(rows_q);
-        qsec.resize(rows_q);
-        qrest.resize(rows_q);
-        const Runner run{qlabel2.data(), qsec.data(), qrest.data()};
-        if (whole) {
-          assignRows(row(b0), b1 - b0, ref, mean.data(), dim, qlabel.data(), qd.data(), sc, &run, centredAt(b0));
-          for (std::size_t j = 0; j < q; ++j) {  // keep the queued ones only: the others are decided
-            const std::size_t ii = queue[j] - b0;
-            qlabel[j] = qlabel[ii];
-            qlabel2[j] = qlabel2[ii];
-            qd[j] = qd[ii];
-            qsec[j] = qsec[ii];
-            qrest[j] = qrest[ii];
-          }
-        } else {
-          qx.resize(q * dim);
-          for (std::size_t j = 0; j < q; ++j) std::copy_n(row(queue[j]), dim, qx.data() + j * dim);
-          Centred pre;
-          if (!xc.empty()) {
-            qxc.resize(q * dim);
-            qnx.resize(q);
-            for (std::size_t j = 0; j < q; ++j) {
-              std::copy_n(xc.data() + std::size_t(queue[j]) * dim, dim, qxc.data() + j * dim);
-              qnx[j] = nx[queue[j]];
-            }
-            pre = Centred{qxc.data(), qnx.data()};
-          }
-          assignRows(qx.data(), q, ref, mean.data(), dim, qlabel.data(), qd.data(), sc, &run, pre);
-        }
-        for (std::size_t j = 0; j < q; ++j) {
-          const std::size_t i = queue[j];
-          relabel(i, qlabel[j]);
-          label2[i] = qlabel2[j];
-          d2[i] = qd[j];
-          ub[i] = upperOf(qd[j]);
-          lb2[i] = lowerOf(qsec[j]);
-          lb[i] = lowerOf(qrest[j]);
-        }
-      }
-      bchanged[b] = changed;
-      // the block's sums and counts of the clusters a label entered or left
-      bool any = false;
-      for (std::size_t c = 0; c < k; ++c) any = any || dirt[c];
-      if (!any) return;
-      double* s = bsum.data() + b * k * dim;
-      std::uint64_t* cnt = bcount.data() + b * k;
-      for (std::size_t c = 0; c < k; ++c)
-        if (dirt[c]) {
-          std::fill(s + c * dim, s + (c + 1) * dim, 0.0);
-          cnt[c] = 0;
-        }
-      for (std::size_t i = b0; i < b1; ++i) {
-        const std::uint32_t l = labels[i];
-        if (!dirt[l]) continue;
-        ++cnt[l];
-        const float* x = row(i);
-        double* sl = s + l * dim;
-        for (std::size_t j = 0; j < dim; ++j) sl[j] += x[j];
-      }
-    });
-    for (std::size_t b = 0; b < blocks; ++b) skipped_any = skipped_any || bskipped[b];
-    if (skipped_any) d2_exact = false;
-    std::uint64_t changed = 0;
-    for (std::size_t b = 0; b < blocks; ++b) changed += bchanged[b];
-    // the totals of the clusters that changed, reduced in block order
-    for (std::size_t c = 0; c < k; ++c) {
-      bool d = false;
-      for (std::size_t b = 0; b < blocks; ++b) d = d || bdirty[b * k + c];
-      dirty[c] = d;
-      if (!d) continue;
-      double* sc = sum.data() + c * dim;
-      std::fill(sc, sc + dim, 0.0);
-      count[c] = 0;
-      for (std::size_t b = 0; b < blocks; ++b) {
-        const double* bs = bsum.data() + (b * k + c) * dim;
-        for (std::size_t j = 0; j < dim; ++j) sc[j] += bs[j];
-        count[c] += bcount[b * k + c];
-      }
-    }
-    std::fill(bdirty.begin(), bdirty.end(), 0);
-    r.iterations = std::min(it + 1, max_moves);
-    const bool converged = it > 0 && (changed == 0 || shift <= shift_tol);
-    if (converged || it == max_moves) break;
-    // update; an empty cluster takes the point farthest from its centroid
-    shift = 0;
-    std::vector<char> taken;
-    if (std::find(count.begin(), count.end(), std::uint64_t(0)) != count.end()) refreshD2();  // before any move
-    for (std::size_t c = 0; c < k; ++c) {
-      if (count[c] > 0 && !dirty[c]) {  // same members, same mean: it does not move
-        move[c] = 0.0;
-        continue;
-      }
-      float* cc = r.centroids.data() + c * dim;
-      std::vector<float> old(cc, cc + dim);
-      if (count[c] > 0) {
-        for (std::size_t j = 0; j < dim; ++j) cc[j] = static_cast<float>(sum[c * dim + j] / double(count[c]));
-      } else {
-        if (taken.empty()) taken.assign(n, 0);
-        std::size_t far = 0;
-        float fd = -1.f;
-        for (std::size_t i = 0; i < n; ++i)
-          if (!taken[i] && d2[i] > fd) {
-            fd = d2[i];
-            far = i;
-          }
-        taken[far] = 1;
-        d2[far] = 0.f;
-        std::copy_n(row(far), dim, cc);
-      }
-      double m = 0;
-      for (std::size_t j = 0; j < dim; ++j) {
-        const double d = double(cc[j]) - double(old[j]);
-        m += d * d;
-      }
-      shift += m;
-      move[c] = std::sqrt(m) * up;
-    }
-    if (!taken.empty()) d2_exact = false;  // d2[far] = 0 above, not its distance
-  }
-  // the statistics of the last pass: exact distances, reduced in block order
-  refreshD2();
-  parallelBlocks(n, kBlock, [&](std::size_t b0, std::size_t b1) {
-    double in = 0;
-    for (std::size_t i = b0; i < b1; ++i) in += d2[i];
-    binert[blockOf(b0)] = in;
-  });
-  double inertia = 0;
-  for (std::size_t b = 0; b < blocks; ++b) inertia += binert[b];
-  r.inertia = inertia;
-  r.cluster_size = count;
-  return r;
+  KMeansRun run(all, n_all, dim, o);
+  run.seedPlusPlus(rng);
+  run.lloyd();
+  return run.finish();
 }
 
 }  // namespace semloc
