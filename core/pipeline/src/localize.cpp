@@ -7,6 +7,7 @@
 #include "semloc/error.hpp"
 #include "semloc/normals.hpp"
 #include "semloc/pipeline.hpp"
+#include "semloc/records.hpp"
 
 namespace semloc {
 
@@ -38,12 +39,6 @@ std::string dictionaryFromProvenance(const TrainedRun& r) {
   fail(histograms, "names no dictionary among its inputs that is still there: give --dictionary");
 }
 
-Params paramsAt(const Json& recipe, const char* key, const std::string& path) {
-  if (!recipe.contains(key) || !recipe[key].is_object())
-    fail(path, std::string("recipe has no \"") + key + "\" object");
-  return Params(recipe[key]);
-}
-
 }  // namespace
 
 TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dictionary_path) {
@@ -54,39 +49,20 @@ TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dict
   const auto& info = r.model.info;
   if (info.recipe.empty())
     fail(model_path, "records no recipe of its training frames (trained by an older semloc): retrain it");
-  Json recipe;
-  try {
-    recipe = Json::parse(info.recipe);
-  } catch (const Json::exception& e) {
-    fail(model_path, std::string("recipe is not JSON: ") + e.what());
-  }
+  const Recipe recipe = Recipe::parse(info.recipe, model_path);
   r.global = info.encoding == "global";
   if (!r.global && info.encoding != "bow") fail(model_path, "unknown encoding '" + info.encoding + "'");
-  if (!recipe.contains("feature") || !recipe["feature"].is_string()) fail(model_path, "recipe has no feature");
-  r.feature = recipe["feature"].get<std::string>();
+  r.feature = recipe.feature;
   if (r.feature != info.feature)
     fail(model_path, "recipe feature " + r.feature + " is not the model's feature " + info.feature);
-  r.feature_params = paramsAt(recipe, "feature_params", model_path);
-  r.normal_params = paramsAt(recipe, "normal_params", model_path);
-  if (recipe.contains("camera")) {
-    const Json& c = recipe["camera"];
-    try {
-      r.camera.fx = c.at("fx").get<double>();
-      r.camera.fy = c.at("fy").get<double>();
-      r.camera.cx = c.at("cx").get<double>();
-      r.camera.cy = c.at("cy").get<double>();
-      r.camera.width = c.at("width").get<int>();
-      r.camera.height = c.at("height").get<int>();
-    } catch (const Json::exception& e) {
-      fail(model_path, std::string("recipe camera: ") + e.what());
-    }
-  }
+  r.feature_params = Params(recipe.feature_params);
+  r.normal_params = Params(recipe.normal_params);
+  r.camera = recipe.camera;
   if (!FeatureRegistry::instance().has(r.feature))
     fail(model_path, "feature '" + r.feature + "' is not known to this semloc");
   if (!r.global) {
-    if (!recipe.contains("detector") || !recipe["detector"].is_string()) fail(model_path, "recipe has no detector");
-    r.detector = recipe["detector"].get<std::string>();
-    r.detector_params = paramsAt(recipe, "detector_params", model_path);
+    r.detector = recipe.detector;
+    r.detector_params = Params(recipe.detector_params);
     if (!DetectorRegistry::instance().has(r.detector))
       fail(model_path, "detector '" + r.detector + "' is not known to this semloc");
     r.dictionary_path = dictionary_path.empty() ? dictionaryFromProvenance(r) : dictionary_path;

@@ -11,14 +11,11 @@
 #include "semloc/error.hpp"
 #include "semloc/pipeline.hpp"
 #include "semloc/progress.hpp"
+#include "semloc/records.hpp"
 
 namespace semloc {
 
 namespace {
-
-struct ShardRange {
-  std::uint64_t begin = 0, end = 0, of = 0;
-};
 
 /// The frames a shard holds in its sequence: its "shard" record, or all of
 /// them for an artifact of a whole sequence.
@@ -26,13 +23,8 @@ ShardRange shardRange(const SequenceHeader& h, const std::string& path) {
   const std::uint64_t n = h.frames.size();
   if (!h.prov.params.contains("shard")) return {0, n, n};
   const Json& s = h.prov.params["shard"];
-  ShardRange r;
-  try {
-    r = {s.at("begin").get<std::uint64_t>(), s.at("end").get<std::uint64_t>(), s.at("of").get<std::uint64_t>()};
-  } catch (const Json::exception&) {
-    fail(path, "semloc_params 'shard' is not {begin, end, of}: " + s.dump());
-  }
-  if (r.begin > r.end || r.end > r.of || r.end - r.begin != n)
+  const ShardRange r = ShardRange::fromJson(s, path);
+  if (r.end - r.begin != n)
     fail(path, "semloc_params 'shard' " + s.dump() + " does not match its " + std::to_string(n) + " frames");
   return r;
 }

@@ -10,6 +10,7 @@
 #include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
 #include "semloc/progress.hpp"
+#include "semloc/records.hpp"
 
 namespace semloc {
 
@@ -48,7 +49,7 @@ std::pair<std::size_t, std::size_t> selectFrames(SequenceHeader& h, const FrameS
   auto [b, e] = sel.resolve(n, file);
   if (b == 0 && e == n) return {0, n};
   h.frames = h.frames.slice(b, e);
-  h.prov.params["shard"] = {{"begin", b}, {"end", e}, {"of", n}};
+  h.prov.params["shard"] = ShardRange{b, e, n}.toJson();
   return {b, e - b};
 }
 
@@ -157,13 +158,7 @@ StageTotals detectSequence(const Manifest& m, const std::string& sequence, const
 
 std::string describeRecipe(const std::string& detector, const Json& detector_params, const std::string& feature,
                            const Params& feature_params, const Params& normal_params, const Camera& c) {
-  return Json{{"detector", detector},
-              {"detector_params", detector_params},
-              {"feature", feature},
-              {"feature_params", feature_params.json()},
-              {"normal_params", normal_params.json()},
-              {"camera", cameraJson(c)}}
-      .dump();
+  return Recipe{detector, detector_params, feature, feature_params.json(), normal_params.json(), c}.dump();
 }
 
 std::string describeDropWarning(const StageTotals& t, const Params& p) {
