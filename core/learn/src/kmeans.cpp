@@ -197,28 +197,100 @@ struct Runner {
   double* rest;
 };
 
+// The exact scan (nearestCentroid) of every row: centroids the products
+// cannot bound (a norm not finite or beyond kHuge), or none.
+void assignRowsExactly(const float* x, std::size_t rows, const Reference& ref, std::size_t dim,
+                       std::uint32_t* labels, float* dist2, const Runner* run) {
+  for (std::size_t i = 0; i < rows; ++i) {
+    float d;
+    labels[i] = nearestCentroid(x + i * dim, ref.rows, ref.k, dim, &d);
+    if (dist2) dist2[i] = d;
+    if (run) {
+      run->label2[i] = labels[i];
+      run->second[i] = run->rest[i] = 0.0;
+    }
+  }
+}
+
+// The scan of one row's candidates (the c with v[c] - rn[c] <= thr; all
+// when there are none, which cannot happen), in index order with the scan's
+// tie rule: the nearest, and the second and third exact distances.
+struct CandidateScan {
+  std::uint32_t best = 0, second = 0;
+  float bd = std::numeric_limits<float>::infinity(), sd = bd, td = bd;
+};
+
+CandidateScan scanCandidates(const float* xi, const Reference& ref, std::size_t dim, const float* v, const float* rn,
+                             float thr, std::size_t candidates) {
+  CandidateScan s;
+  if (candidates == 1) {
+    std::size_t c = 0;
+    while (!(v[c] - rn[c] <= thr)) ++c;
+    s.best = static_cast<std::uint32_t>(c);
+    s.bd = sqdist(xi, ref.rows + c * dim, dim);
+    return s;
+  }
+  for (std::size_t c = 0; c < ref.k; ++c)
+    if (candidates == 0 || v[c] - rn[c] <= thr) {
+      const float d = sqdist(xi, ref.rows + c * dim, dim);
+      if (d < s.bd) {
+        s.td = s.sd;
+        s.sd = s.bd;
+        s.second = s.best;
+        s.bd = d;
+        s.best = static_cast<std::uint32_t>(c);
+      } else if (d < s.sd) {
+        s.td = s.sd;
+        s.sd = d;
+        s.second = static_cast<std::uint32_t>(c);
+      } else {
+        s.td = std::min(s.td, d);
+      }
+    }
+  return s;
+}
+
+// One row's runner-up for the k-means bounds, from the exact distances of
+// the candidates and the bounds of the others: sqdist ≥ ‖x'‖² + v_c - rn_c - e.
+struct RowRunner {
+  std::uint32_t label2 = 0;
+  double second = 0.0, rest = 0.0;
+};
+
+RowRunner runnerUp(const CandidateScan& sc, const float* v, const float* rn, std::size_t k, float thr, double nx,
+                   double share, std::size_t candidates) {
+  constexpr double inf = std::numeric_limits<double>::infinity();
+  RowRunner r;
+  const Above ab = minAbove(v, rn, k, thr);
+  const double lo1 = std::isfinite(ab.lo1) ? nx + double(ab.lo1) - share : inf;
+  const double lo2 = std::isfinite(ab.lo2) ? nx + double(ab.lo2) - share : inf;
+  if (candidates >= 2) {  // runner-up: the second candidate
+    r.label2 = sc.second;
+    r.second = double(sc.sd);
+    r.rest = std::min(double(sc.td), lo1);
+  } else if (ab.at < k) {  // the nearest by the bounds
+    r.label2 = static_cast<std::uint32_t>(ab.at);
+    r.second = lo1;
+    r.rest = lo2;
+  } else {  // k == 1
+    r.label2 = sc.best;
+    r.second = r.rest = inf;
+  }
+  if (!(r.second >= 0.0)) r.second = 0.0;  // also NaN
+  if (!(r.rest >= 0.0)) r.rest = 0.0;
+  return r;
+}
+
 // nearestCentroid for rows x[0..rows) against ref, serially, exactly. With
 // `run`, also the runners-up bounds (from the exact distances of the
 // candidates and the bounds of the others).
 void assignRows(const float* x, std::size_t rows, const Reference& ref, const float* m, std::size_t dim,
                 std::uint32_t* labels, float* dist2, Scratch& s, const Runner* run = nullptr, Centred pre = {}) {
   const std::size_t k = ref.k;
-  if (!ref.finite || k == 0) {
-    for (std::size_t i = 0; i < rows; ++i) {
-      float d;
-      labels[i] = nearestCentroid(x + i * dim, ref.rows, k, dim, &d);
-      if (dist2) dist2[i] = d;
-      if (run) {
-        run->label2[i] = labels[i];
-        run->second[i] = run->rest[i] = 0.0;
-      }
-    }
-    return;
-  }
+  if (!ref.finite || k == 0) return assignRowsExactly(x, rows, ref, dim, labels, dist2, run);
   const double rel = relBound(dim), abs = absBound(dim);
   const float* nc = ref.normf.data();
   const float* rn = ref.rnorm.data();
-  constexpr double inf = std::numeric_limits<double>::infinity();
   for (std::size_t r0 = 0; r0 < rows; r0 += kRows) {
     const std::size_t b = std::min(kRows, rows - r0);
     products(x + r0 * dim, b, ref, m, dim, s, pre.xc ? Centred{pre.xc + r0 * dim, pre.nx + r0} : Centred{});
@@ -238,56 +310,14 @@ void assignRows(const float* x, std::size_t rows, const Reference& ref, const fl
         const double share = rel * s.nxp[i] + abs;
         const float thr = static_cast<float>(double(minhi) + 2.0 * share);
         const std::size_t candidates = countBelow(v, rn, k, thr);
-        std::size_t c;
-        // the second and third exact distances among the candidates
-        float sd = std::numeric_limits<float>::infinity(), td = sd;
-        std::uint32_t si = 0;
-        if (candidates == 1) {
-          c = 0;
-          while (!(v[c] - rn[c] <= thr)) ++c;
-          best = static_cast<std::uint32_t>(c);
-          bd = sqdist(xi, ref.rows + c * dim, dim);
-        } else {  // the scan over the candidates only: same order, same tie rule
-          bd = std::numeric_limits<float>::infinity();
-          for (c = 0; c < k; ++c)
-            if (candidates == 0 || v[c] - rn[c] <= thr) {  // none (cannot happen): all
-              const float d = sqdist(xi, ref.rows + c * dim, dim);
-              if (d < bd) {
-                td = sd;
-                sd = bd;
-                si = best;
-                bd = d;
-                best = static_cast<std::uint32_t>(c);
-              } else if (d < sd) {
-                td = sd;
-                sd = d;
-                si = static_cast<std::uint32_t>(c);
-              } else {
-                td = std::min(td, d);
-              }
-            }
-        }
+        const CandidateScan sc = scanCandidates(xi, ref, dim, v, rn, thr, candidates);
+        best = l2 = sc.best;
+        bd = sc.bd;
         if (run && candidates > 0) {
-          // the others: sqdist ≥ ‖x'‖² + v_c - rn_c - e
-          const Above ab = minAbove(v, rn, k, thr);
-          const double lo1 = std::isfinite(ab.lo1) ? s.nxp[i] + double(ab.lo1) - share : inf;
-          const double lo2 = std::isfinite(ab.lo2) ? s.nxp[i] + double(ab.lo2) - share : inf;
-          if (candidates >= 2) {  // runner-up: the second candidate
-            l2 = si;
-            sec = double(sd);
-            rst = std::min(double(td), lo1);
-          } else if (ab.at < k) {  // the nearest by the bounds
-            l2 = static_cast<std::uint32_t>(ab.at);
-            sec = lo1;
-            rst = lo2;
-          } else {  // k == 1
-            l2 = best;
-            sec = rst = inf;
-          }
-          if (!(sec >= 0.0)) sec = 0.0;  // also NaN
-          if (!(rst >= 0.0)) rst = 0.0;
-        } else {
-          l2 = best;
+          const RowRunner rr = runnerUp(sc, v, rn, k, thr, s.nxp[i], share, candidates);
+          l2 = rr.label2;
+          sec = rr.second;
+          rst = rr.rest;
         }
       }
       labels[r0 + i] = best;
