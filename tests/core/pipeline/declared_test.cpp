@@ -14,6 +14,7 @@
 #include "test_support.hpp"
 
 using namespace semloc;
+using namespace semloc::test;
 namespace fs = std::filesystem;
 
 TEST(Declared, OneStagePerFileOfStages) {
@@ -30,8 +31,8 @@ TEST(Declared, TheBuildsFragmentIsTheDeclarations) {
   ASSERT_TRUE(fs::exists(mk)) << mk;
   EXPECT_EQ(readText(mk.string()), makeFragment(pipeline()));
   const auto r = run(bin("semloc-pipeline") + " mk 2>/dev/null");
-  ASSERT_EQ(r.status, 0);
-  EXPECT_EQ(r.out, makeFragment(pipeline()));
+  ASSERT_EQ(r.exit_code, 0);
+  EXPECT_EQ(r.output, makeFragment(pipeline()));
 }
 
 TEST(Declared, ChoicesComeFromTheRegistries) {
@@ -46,8 +47,8 @@ TEST(Declared, ChoicesComeFromTheRegistries) {
   EXPECT_EQ(smoothing, smoothingMethods());
   EXPECT_NE(makeFragment(pipeline()).find("GLOBAL_FEATURES := esf\n"), std::string::npos);
   const auto r = run(bin("semloc-pipeline") + " choices feature --global 2>/dev/null");
-  EXPECT_EQ(r.out, "esf\n");
-  EXPECT_NE(run(bin("semloc-pipeline") + " choices nosuch 2>&1").status, 0);
+  EXPECT_EQ(r.output, "esf\n");
+  EXPECT_NE(run(bin("semloc-pipeline") + " choices nosuch 2>&1").exit_code, 0);
 }
 
 TEST(Declared, HelpNamesEveryDimensionWithItsDefault) {
