@@ -124,26 +124,25 @@ void commitTemp(const std::string& tmp, const std::string& path) {
   releaseTemp(tmp);
 }
 
-void writeFileAtomic(const std::string& path, const std::string& content) {
+void writeAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write) {
   const std::string tmp = tempPathFor(path);
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << content;
-    out.flush();
-    if (!out) {
-      out.close();
-      std::remove(tmp.c_str());
-      releaseTemp(tmp);
-      fail(path, "cannot write (disk full or not writable?)");
-    }
-    out.close();
-    if (!out) {
-      std::remove(tmp.c_str());
-      releaseTemp(tmp);
-      fail(path, "cannot write (disk full or not writable?)");
-    }
+  try {
+    write(tmp);
+  } catch (...) {
+    std::remove(tmp.c_str());
+    releaseTemp(tmp);
+    throw;
   }
   commitTemp(tmp, path);
+}
+
+void writeFileAtomic(const std::string& path, const std::string& content) {
+  writeAtomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    out << content;
+    out.close();  // flushes; a failed write or close leaves the stream failed
+    if (!out) fail(path, "cannot write (disk full or not writable?)");
+  });
 }
 
 }  // namespace semloc

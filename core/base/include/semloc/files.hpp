@@ -2,6 +2,7 @@
 // Files that appear whole or not at all: every output is written under a
 // temporary name beside its target and renamed into place when complete, so
 // a failed or interrupted stage never leaves a file Make would take for fresh.
+#include <functional>
 #include <string>
 
 namespace semloc {
@@ -27,5 +28,12 @@ void commitTemp(const std::string& tmp, const std::string& path);
 
 /// Write text to `path` atomically (temporary name, then rename).
 void writeFileAtomic(const std::string& path, const std::string& content);
+
+/// Write `path` atomically with a writer that takes a file name (PCL's
+/// savePCDFile*, libpng, stb_image_write, libmatio): `write` creates the file
+/// at the temporary name it is given, which is then renamed over `path`. If
+/// `write` throws, the temporary is removed, `path` is left as it was and the
+/// exception passes on; `write` reports its library's failure by throwing.
+void writeAtomically(const std::string& path, const std::function<void(const std::string& tmp)>& write);
 
 }  // namespace semloc
