@@ -31,6 +31,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -52,16 +53,20 @@ struct Frame {
   semloc::FrameCloud cloud;
 };
 
-void writePng16(const std::string& path, const std::vector<std::uint16_t>& v, int w, int h) {
-  const std::string tmp = path + ".tmp";
+// Every file is written with semloc::writeAtomically (or writeFileAtomic):
+// under a temporary name, renamed into place when complete, so an interrupted
+// synth-layout leaves no half-written file under its final name.
+
+/// libpng into the file `tmp` (setjmp/longjmp: nothing with a destructor lives in this frame).
+void pngGray16(const std::string& tmp, const std::string& path, const std::vector<std::uint16_t>& v, int w, int h) {
   FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) fail(tmp, "cannot open for writing");
+  if (!f) fail(path, "cannot open for writing");
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png_create_info_struct(png);
   if (setjmp(png_jmpbuf(png))) {
     png_destroy_write_struct(&png, &info);
     std::fclose(f);
-    fail(tmp, "libpng failed to write");
+    fail(path, "libpng failed to write");
   }
   png_init_io(png, f);
   png_set_IHDR(png, info, static_cast<png_uint_32>(w), static_cast<png_uint_32>(h), 16, PNG_COLOR_TYPE_GRAY,
@@ -72,8 +77,11 @@ void writePng16(const std::string& path, const std::vector<std::uint16_t>& v, in
     png_write_row(png, reinterpret_cast<png_const_bytep>(v.data() + static_cast<std::size_t>(y) * w));
   png_write_end(png, nullptr);
   png_destroy_write_struct(&png, &info);
-  if (std::fclose(f) != 0) fail(tmp, "write failed");
-  fs::rename(tmp, path);
+  if (std::fclose(f) != 0) fail(path, "write failed");
+}
+
+void writePng16(const std::string& path, const std::vector<std::uint16_t>& v, int w, int h) {
+  semloc::writeAtomically(path, [&](const std::string& tmp) { pngGray16(tmp, path, v, w, h); });
 }
 
 std::vector<std::uint8_t> rgbOf(const semloc::Cloud& c) {
@@ -88,12 +96,12 @@ std::vector<std::uint8_t> rgbOf(const semloc::Cloud& c) {
 
 void writeColour(const std::string& path, const semloc::Cloud& c, bool jpeg) {
   const auto rgb = rgbOf(c);
-  const std::string tmp = path + ".tmp";
   const int w = static_cast<int>(c.width), h = static_cast<int>(c.height);
-  const int ok = jpeg ? stbi_write_jpg(tmp.c_str(), w, h, 3, rgb.data(), 95)
-                      : stbi_write_png(tmp.c_str(), w, h, 3, rgb.data(), w * 3);
-  if (!ok) fail(tmp, "cannot write image");
-  fs::rename(tmp, path);
+  semloc::writeAtomically(path, [&](const std::string& tmp) {
+    const int ok = jpeg ? stbi_write_jpg(tmp.c_str(), w, h, 3, rgb.data(), 95)
+                        : stbi_write_png(tmp.c_str(), w, h, 3, rgb.data(), w * 3);
+    if (!ok) fail(path, "cannot write image");
+  });
 }
 
 /// Depth samples: round(z * per_metre), 0 where no reading.
@@ -116,6 +124,22 @@ void writeVar(mat_t* mat, matvar_t* v, const std::string& file) {
   Mat_VarFree(v);
 }
 
+/// A .mat file of version `ver` at `path`, atomically: `fill` writes its variables.
+void writeMat(const std::string& path, mat_ft ver, const std::function<void(mat_t*)>& fill) {
+  semloc::writeAtomically(path, [&](const std::string& tmp) {
+    mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, ver);
+    if (!mat)
+      fail(path, ver == MAT_FT_MAT73 ? "cannot create a v7.3 .mat (is libmatio built with HDF5?)" : "cannot create a .mat");
+    try {
+      fill(mat);
+    } catch (...) {
+      Mat_Close(mat);
+      throw;
+    }
+    if (Mat_Close(mat) != 0) fail(path, "cannot finish writing the .mat (disk full?)");
+  });
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -131,6 +155,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   std::cout << "synth-layout: --manifest = " << manifest_path << "\nsynth-layout: --layout = " << layout
             << "\nsynth-layout: --out = " << out << std::endl;
+  semloc::installTempCleanup();  // SIGINT/SIGTERM: the file being written goes, none is left half-written
   try {
     const semloc::Manifest m = semloc::loadManifest(manifest_path);
     // room instances from a synth frames.csv beside the manifest (NYU's scenes)
@@ -223,17 +248,14 @@ int main(int argc, char** argv) {
         auto it = room.find(all[n].seq + "/" + all[n].id);
         scenes.push_back(it != room.end() ? it->second : all[n].label + "_" + all[n].seq);
       }
-      const std::string file = (fs::path(out) / "nyu_labeled.mat").string(), tmp = file + ".tmp";
-      fs::remove(tmp);
-      mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT73);
-      if (!mat) fail(tmp, "cannot create a v7.3 .mat (is libmatio built with HDF5?)");
-      std::size_t id[4] = {H, W, 3, N}, dd[3] = {H, W, N};
-      writeVar(mat, Mat_VarCreate("images", MAT_C_UINT8, MAT_T_UINT8, 4, id, images.data(), 0), tmp);
-      writeVar(mat, Mat_VarCreate("depths", MAT_C_SINGLE, MAT_T_SINGLE, 3, dd, depths.data(), 0), tmp);
-      writeVar(mat, cellOfStrings("sceneTypes", types, false), tmp);
-      writeVar(mat, cellOfStrings("scenes", scenes, false), tmp);
-      Mat_Close(mat);
-      fs::rename(tmp, file);
+      const std::string file = (fs::path(out) / "nyu_labeled.mat").string();
+      writeMat(file, MAT_FT_MAT73, [&](mat_t* mat) {
+        std::size_t id[4] = {H, W, 3, N}, dd[3] = {H, W, N};
+        writeVar(mat, Mat_VarCreate("images", MAT_C_UINT8, MAT_T_UINT8, 4, id, images.data(), 0), file);
+        writeVar(mat, Mat_VarCreate("depths", MAT_C_SINGLE, MAT_T_SINGLE, 3, dd, depths.data(), 0), file);
+        writeVar(mat, cellOfStrings("sceneTypes", types, false), file);
+        writeVar(mat, cellOfStrings("scenes", scenes, false), file);
+      });
       written = N;
     } else {  // imageclef
       const semloc::ClassList vid = semloc::vidriloClasses();
@@ -242,10 +264,7 @@ int main(int argc, char** argv) {
                                                     "Warehouse",     "ElevatorArea"};
       const std::vector<std::string> objects = {"Extinguisher", "Chair", "Printer", "Bookshelf",
                                                 "Urinal",       "Trash", "Phone",   "Fridge"};
-      const std::string file = (fs::path(out) / "imageclef.mat").string(), tmp = file + ".tmp";
-      fs::remove(tmp);
-      mat_t* mat = Mat_CreateVer(tmp.c_str(), nullptr, MAT_FT_MAT5);
-      if (!mat) fail(tmp, "cannot create a v5 .mat");
+      const std::string file = (fs::path(out) / "imageclef.mat").string();
       const char* top_fields[] = {"trainingInfo", "testInfo", "labelClasses", "labelObjects"};
       std::size_t one[2] = {1, 1};
       matvar_t* conf = Mat_VarCreateStruct("Configuration", 2, one, top_fields, 4);
@@ -261,8 +280,9 @@ int main(int argc, char** argv) {
           const auto f = semloc::loadFrame(frames[i].cloud, m.camera);
           const std::string n = std::to_string(i + 1);
           const fs::path pcd = fs::path(out) / (part + "Depth") / ("depth_" + n + ".pcd");
-          if (pcl::io::savePCDFileBinaryCompressed(pcd.string() + ".tmp", *f.cloud) != 0) fail(pcd.string(), "cannot write");
-          fs::rename(pcd.string() + ".tmp", pcd);
+          semloc::writeAtomically(pcd.string(), [&](const std::string& tmp) {
+            if (pcl::io::savePCDFileBinaryCompressed(tmp, *f.cloud) != 0) fail(pcd.string(), "cannot write");
+          });
           writeColour((fs::path(out) / (part + "Visual") / ("visual_" + n + ".png")).string(), *f.cloud, false);
           dpath.push_back(part + "Depth/depth_" + n + ".pcd");
           vpath.push_back(part + "Visual/visual_" + n + ".png");
@@ -285,9 +305,8 @@ int main(int argc, char** argv) {
       }
       Mat_VarSetStructFieldByName(conf, "labelClasses", 0, cellOfStrings(nullptr, class_names, true));
       Mat_VarSetStructFieldByName(conf, "labelObjects", 0, cellOfStrings(nullptr, objects, true));
-      writeVar(mat, conf, tmp);
-      Mat_Close(mat);
-      fs::rename(tmp, file);
+      // the .mat last, once every file it names is in place
+      writeMat(file, MAT_FT_MAT5, [&](mat_t* mat) { writeVar(mat, conf, file); });
     }
     std::cout << "synth-layout: wrote " << written << " frames as " << layout << " under " << out << std::endl;
     return 0;

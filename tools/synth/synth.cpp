@@ -16,7 +16,6 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -25,6 +24,7 @@
 
 #include "scene.hpp"
 #include "semloc/error.hpp"
+#include "semloc/files.hpp"
 
 namespace fs = std::filesystem;
 using synth::hashOf;
@@ -133,28 +133,6 @@ std::vector<FramePlan> planSequence(const synth::Building& bld, const Options& o
   return plan;
 }
 
-void writeTextAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) semloc::fail(tmp, "cannot open for writing");
-    f << text;
-    f.flush();
-    if (!f) semloc::fail(tmp, "write failed");
-  }
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) semloc::fail(path, "cannot rename from " + tmp + ": " + ec.message());
-}
-
-void savePcdAtomic(const std::string& path, const pcl::PointCloud<pcl::PointXYZRGB>& cloud) {
-  const std::string tmp = path + ".tmp";
-  if (pcl::io::savePCDFileBinary(tmp, cloud) < 0) semloc::fail(tmp, "cannot write PCD");
-  std::error_code ec;
-  fs::rename(tmp, path, ec);
-  if (ec) semloc::fail(path, "cannot rename from " + tmp + ": " + ec.message());
-}
-
 std::string fixed(double v, int digits) {
   std::ostringstream s;
   s << std::fixed << std::setprecision(digits) << v;
@@ -211,7 +189,11 @@ int runSynth(const Options& o) {
       synth::render(room, plan[i].pose, K, sensor, hashOf(seq_key, i), cloud);
       render_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       ++rendered;
-      savePcdAtomic((fs::path(o.out) / rel).string(), cloud);
+      // under its final name only once complete: an interrupted synth leaves no half-written PCD
+      const std::string pcd = (fs::path(o.out) / rel).string();
+      semloc::writeAtomically(pcd, [&](const std::string& tmp) {
+        if (pcl::io::savePCDFileBinary(tmp, cloud) < 0) semloc::fail(pcd, "cannot write PCD");
+      });
       const std::string id = seq + "-" + stem;
       frames.push_back({{"id", id}, {"cloud", rel}, {"label", room.code}});
       ++counts[seq][room.code];
@@ -221,9 +203,9 @@ int runSynth(const Options& o) {
             << fixed(p.yaw, 5) << ',' << fixed(p.pitch, 5) << ',' << fixed(p.roll, 5) << '\n';
     }
   }
-  writeTextAtomic((fs::path(o.out) / "frames.csv").string(), poses.str());
+  semloc::writeFileAtomic((fs::path(o.out) / "frames.csv").string(), poses.str());
   const std::string manifest_path = (fs::path(o.out) / "manifest.json").string();
-  writeTextAtomic(manifest_path, manifest.dump(2) + "\n");
+  semloc::writeFileAtomic(manifest_path, manifest.dump(2) + "\n");
 
   // Summary.
   std::cout << "synth: building of " << bld.rooms.size() << " rooms ("
@@ -272,6 +254,7 @@ int main(int argc, char** argv) {
             << "\nsynth: --height = " << o.height << "\nsynth: --frames = " << o.frames << "\nsynth: --rooms = " << o.rooms
             << "\nsynth: --name = " << o.name << "\nsynth: --threads = " << o.threads
             << "\nsynth: --no-noise = " << (o.noise ? "false" : "true") << std::endl;
+  semloc::installTempCleanup();  // SIGINT/SIGTERM: the file being written goes, none is left half-written
   try {
     std::unique_ptr<tbb::global_control> limit;
     if (o.threads > 0)
