@@ -1,6 +1,6 @@
-// semloc-manifest (tools/synth/manifest_main.cpp): what --merge does with the
-// dataset name is what it echoes; an unknown label without --classes says how
-// to give the classes.
+// semloc-manifest (tools/import/main.cpp, `semloc-import pcd` under its former
+// name): what --merge does with the dataset name is what it echoes; an unknown
+// label without --classes says how to give the classes.
 #include <gtest/gtest.h>
 
 #include "semloc/manifest.hpp"
