@@ -1,4 +1,5 @@
-// The detector plug-ins (us, harris3d, narf) on every real Kinect frame.
+// The detector plug-ins (us, harris3d, narf) on every real Kinect frame (at
+// half resolution: the sweep), and against PCL on office1 at full resolution.
 #include <gtest/gtest.h>
 #include <pcl/common/point_tests.h>
 
@@ -19,6 +20,7 @@
 #include "semloc/normals.hpp"
 #include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
+#include "half_frames.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -77,14 +79,19 @@ TEST(Detectors, Registered) {
   EXPECT_TRUE(has_normal);
 }
 
+// Half resolution (tests/support/half_frames.hpp): at 640x480 the 21
+// detections took over two minutes on 2 cores (narf alone seconds a frame),
+// for the same checks.
 TEST(Detectors, EveryDetectorOnEveryRealFrame) {
   const auto frames = test::kinectFrames();
   ASSERT_FALSE(frames.empty()) << "no Kinect frames in " << test::kinectDir();
+  std::map<std::string, FrameCloud> half;
+  for (const auto& path : frames) half.emplace(path, test::halfResolution(frame(path)));
   for (const char* name : kDetectors) {
     auto det = makeDetector(name);
     for (const auto& path : frames) {
       SCOPED_TRACE(std::string(name) + " " + path);
-      const auto& f = frame(path);
+      const auto& f = half.at(path);
       const auto k = det->detect(f);
       checkKeypoints(f, k);
       std::cout << "[ count    ] " << name << " " << base(path) << " " << k.size() << " keypoints\n";

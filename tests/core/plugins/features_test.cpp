@@ -1,5 +1,6 @@
 // The local feature plug-ins (fpfh, pfh, pfhrgb, shot, shotcolor, narf) on
-// the keypoints of every detector on the real Kinect frames.
+// the keypoints of every detector on the real Kinect frames (at half
+// resolution: the sweep), and against PCL on office1 at full resolution.
 #include <gtest/gtest.h>
 #include <pcl/common/point_tests.h>
 
@@ -18,6 +19,7 @@
 #include "semloc/feature_support.hpp"
 #include "semloc/normals.hpp"
 #include "semloc/plugins.hpp"
+#include "half_frames.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -44,19 +46,28 @@ std::unique_ptr<Base> make(const std::string& name, const std::vector<std::strin
 struct FrameData {
   FrameCloud frame;
   std::shared_ptr<const Normals> normals;
-  std::map<std::string, KeypointList> keypoints;
+  /// The keypoints of detector `det`, detected when first asked for (narf
+  /// takes seconds on a VGA frame: a test that needs harris3d's only does not wait for it).
+  const KeypointList& keypoints(const std::string& det) const {
+    auto it = keypoints_.find(det);
+    if (it == keypoints_.end()) it = keypoints_.emplace(det, make<Detector>(det)->detect(frame)).first;
+    return it->second;
+  }
+
+ private:
+  mutable std::map<std::string, KeypointList> keypoints_;
 };
 
-// Each frame loaded, its normals and the keypoints of every detector computed once.
-const FrameData& data(const std::string& path) {
-  static std::map<std::string, FrameData> cache;
-  auto it = cache.find(path);
+// Each frame loaded (at half resolution: tests/support/half_frames.hpp) and
+// its normals computed once; the keypoints of a detector once.
+const FrameData& data(const std::string& path, bool half = false) {
+  static std::map<std::pair<std::string, bool>, FrameData> cache;
+  auto it = cache.find({path, half});
   if (it != cache.end()) return it->second;
   FrameData d;
-  d.frame = loadFrame(path);
+  d.frame = half ? test::halfResolution(loadFrame(path)) : loadFrame(path);
   d.normals = computeNormals(d.frame, resolveParams(normalParamSpecs(), {}, "normals"));
-  for (const char* det : kDetectors) d.keypoints[det] = make<Detector>(det)->detect(d.frame);
-  return cache.emplace(path, std::move(d)).first->second;
+  return cache.emplace(std::make_pair(path, half), std::move(d)).first->second;
 }
 
 // Every output property that does not depend on the feature's definition.
@@ -116,15 +127,17 @@ TEST(Features, RegisteredWithTheirDimensions) {
 }
 
 // harris3d and narf keypoints: every feature on every frame. us keypoints
-// (tens of thousands on far frames): each feature on a different frame, so
-// every frame is described after us at least once.
+// (thousands to tens of thousands): each feature on a different frame, so
+// every frame is described after us at least once. Half resolution: at
+// 640x480 the 91 descriptions took two and a half minutes on 2 cores, for the
+// same checks.
 TEST(Features, EveryDetectorAndFeatureOnTheRealFrames) {
   const auto frames = test::kinectFrames();
   ASSERT_FALSE(frames.empty()) << "no Kinect frames in " << test::kinectDir();
   for (std::size_t fi = 0; fi < frames.size(); ++fi) {
-    const auto& d = data(frames[fi]);
+    const auto& d = data(frames[fi], true);
     for (const char* det : kDetectors) {
-      const auto& kps = d.keypoints.at(det);
+      const auto& kps = d.keypoints(det);
       const auto nfeat = sizeof(kFeatures) / sizeof(kFeatures[0]);
       for (std::size_t k = 0; k < nfeat; ++k) {
         const auto& e = kFeatures[k];
@@ -149,7 +162,7 @@ TEST(Features, Deterministic) {
   const auto& d = data(test::kinectDir() + "/office1.pcd");
   for (const auto& e : kFeatures) {
     SCOPED_TRACE(e.name);
-    const auto& kps = d.keypoints.at("harris3d");
+    const auto& kps = d.keypoints("harris3d");
     ASSERT_GT(kps.size(), 100u);
     EXPECT_TRUE(same(make<Feature>(e.name)->compute({d.frame, *d.normals, kps}),
                      make<Feature>(e.name)->compute({d.frame, *d.normals, kps})));
@@ -187,7 +200,7 @@ TEST(Features, NoKeypointsAndAllNaNFramesGiveEmptyOutput) {
 TEST(Features, KeypointsWithAnEmptyNeighbourhoodAreDropped) {
   const auto& d = data(test::kinectDir() + "/office1.pcd");
   // 3 real keypoints around one far away from every point (PFHRGB would give zeros there)
-  const auto& h = d.keypoints.at("harris3d");
+  const auto& h = d.keypoints("harris3d");
   ASSERT_GE(h.size(), 3u);
   KeypointList k;
   for (std::size_t i : {0, 1}) {
@@ -213,7 +226,7 @@ TEST(Features, KeypointsWithAnEmptyNeighbourhoodAreDropped) {
 TEST(Features, SurfaceVoxelZeroIsPclExact) {
   // surface_voxel=0: the descriptor is PCL's own on every valid point of the frame
   const auto& d = data(test::kinectDir() + "/office1.pcd");
-  const auto& h = d.keypoints.at("harris3d");
+  const auto& h = d.keypoints("harris3d");
   KeypointList k;
   for (std::size_t i = 0; i < std::min<std::size_t>(h.size(), 25); ++i) {
     k.xyz.insert(k.xyz.end(), h.xyz.begin() + 3 * i, h.xyz.begin() + 3 * i + 3);
