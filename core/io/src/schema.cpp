@@ -36,13 +36,41 @@ void FrameTable::append(const FrameTable& o, std::size_t i) {
                  o.objects.begin() + static_cast<std::ptrdiff_t>((i + 1) * no));
 }
 
+Json Provenance::toJson() const {
+  return {{"stage", stage}, {"version", version}, {"params", params}, {"inputs", inputs}};
+}
+
+Provenance Provenance::fromJson(const Json& j) {
+  auto bad = [](const std::string& what) -> Error { return Error("provenance: " + what); };
+  if (!j.is_object()) throw bad("not a JSON object");
+  for (const char* key : {"stage", "version", "params", "inputs"})
+    if (!j.contains(key)) throw bad(std::string("no ") + key);
+  Provenance p;
+  if (!j["stage"].is_string()) throw bad("stage is not a string");
+  p.stage = j["stage"].get<std::string>();
+  if (!j["version"].is_string()) throw bad("version is not a string");
+  p.version = j["version"].get<std::string>();
+  if (!j["params"].is_object()) throw bad("params is not a JSON object: " + j["params"].dump().substr(0, 80));
+  p.params = j["params"];
+  if (!j["inputs"].is_array()) throw bad("inputs is not a JSON array: " + j["inputs"].dump().substr(0, 80));
+  for (const auto& in : j["inputs"])
+    if (!in.is_object() || !in.contains("path") || !in["path"].is_string() || !in.contains("xxh3_64") ||
+        !in["xxh3_64"].is_string())
+      throw bad("an input is not {\"path\", \"xxh3_64\"}: " + in.dump().substr(0, 80));
+  p.inputs = j["inputs"];
+  return p;
+}
+
 void writeProvenance(H5Group& root, const char* kind, const Provenance& p) {
+  Provenance written = p;
+  written.version = SEMLOC_VERSION;
+  const Json j = written.toJson();
   root.attr(schema::kArtifact, kind);
   root.attr(schema::kSchema, schema::kSchemaVersion);
-  root.attr(schema::kStage, p.stage);
-  root.attr(schema::kVersion, SEMLOC_VERSION);
-  root.attr(schema::kParams, p.params.dump());
-  root.attr(schema::kInputs, p.inputs.dump());
+  root.attr(schema::kStage, j["stage"].get<std::string>());
+  root.attr(schema::kVersion, j["version"].get<std::string>());
+  root.attr(schema::kParams, j["params"].dump());
+  root.attr(schema::kInputs, j["inputs"].dump());
 }
 
 Provenance readProvenance(const H5Group& root, const char* expected_kind) {
@@ -55,16 +83,18 @@ Provenance readProvenance(const H5Group& root, const char* expected_kind) {
   if (version != schema::kSchemaVersion)
     semloc::fail(root.file(), "schema version " + std::to_string(version) + ", this semloc reads " +
                                   std::to_string(schema::kSchemaVersion) + ": rerun the stage that wrote it");
-  Provenance p;
-  p.stage = root.attrString(schema::kStage);
-  p.version = root.attrString(schema::kVersion);
+  Json j = {{"stage", root.attrString(schema::kStage)}, {"version", root.attrString(schema::kVersion)}};
   try {
-    p.params = Json::parse(root.attrString(schema::kParams));
-    p.inputs = Json::parse(root.attrString(schema::kInputs));
+    j["params"] = Json::parse(root.attrString(schema::kParams));
+    j["inputs"] = Json::parse(root.attrString(schema::kInputs));
   } catch (const Json::exception& e) {
     semloc::fail(root.file(), std::string("bad JSON in provenance attributes: ") + e.what());
   }
-  return p;
+  try {
+    return Provenance::fromJson(j);
+  } catch (const Error& e) {
+    semloc::fail(root.file(), e.what());
+  }
 }
 
 std::string artifactKind(const std::string& path) {

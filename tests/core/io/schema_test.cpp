@@ -338,3 +338,52 @@ TEST(Storage, ADamagedByteInsideTheDescriptorsIsAnErrorNamingFileAndDataset) {
     EXPECT_NE(msg.find("damaged"), std::string::npos) << msg;
   }
 }
+
+TEST(Provenance, OneJsonFormRoundTripsAndIsCheckedOnRead) {
+  Provenance p;
+  p.stage = "describe";
+  p.params = {{"feature", "fpfh"}, {"k", 8}, {"seed", std::uint64_t{18446744073709551615u}}};
+  p.inputs = Json::array({{{"path", "a.h5"}, {"xxh3_64", "0123456789abcdef"}}});
+  p.version = "1.2.3";
+  const Json j = p.toJson();
+  EXPECT_EQ(j.dump(), R"({"inputs":[{"path":"a.h5","xxh3_64":"0123456789abcdef"}],"params":{"feature":"fpfh","k":8,)"
+                      R"("seed":18446744073709551615},"stage":"describe","version":"1.2.3"})");
+  const Provenance q = Provenance::fromJson(j);
+  EXPECT_EQ(q.toJson(), j);
+  EXPECT_TRUE(q.params.at("seed").is_number_unsigned());
+
+  auto broken = [&](const char* key, const Json& v) {
+    Json b = j;
+    b[key] = v;
+    return semloc::test::errorOf([&] { Provenance::fromJson(b); });
+  };
+  Json no_stage = j;
+  no_stage.erase("stage");
+  EXPECT_NE(semloc::test::errorOf([&] { Provenance::fromJson(no_stage); }).find("no stage"), std::string::npos);
+  EXPECT_NE(broken("stage", 3).find("stage"), std::string::npos);
+  EXPECT_NE(broken("version", nullptr).find("version"), std::string::npos);
+  EXPECT_NE(broken("params", Json::array()).find("params is not a JSON object"), std::string::npos);
+  EXPECT_NE(broken("params", nullptr).find("params"), std::string::npos);
+  EXPECT_NE(broken("inputs", Json::object()).find("inputs is not a JSON array"), std::string::npos);
+  EXPECT_NE(broken("inputs", Json::array({{{"path", "a.h5"}}})).find("an input is not"), std::string::npos);
+  EXPECT_NE(broken("inputs", Json::array({"a.h5"})).find("an input is not"), std::string::npos);
+  EXPECT_NE(semloc::test::errorOf([] { Provenance::fromJson(Json::array()); }).find("not a JSON object"),
+            std::string::npos);
+}
+
+TEST(Provenance, AnArtifactWhoseProvenanceIsNotAProvenanceIsRefusedNamingTheFile) {
+  TempDir d("schema");
+  auto k = sampleKeypoints();
+  k.prov.params = Json::array({1, 2});  // the writer writes what it is given; the reader checks
+  writeKeypoints(d / "kp.h5", k);
+  const std::string e = semloc::test::errorOf([&] { readKeypoints(d / "kp.h5"); });
+  EXPECT_NE(e.find(d / "kp.h5"), std::string::npos) << e;
+  EXPECT_NE(e.find("provenance: params is not a JSON object"), std::string::npos) << e;
+
+  k = sampleKeypoints();
+  writeKeypoints(d / "ok.h5", k);
+  const KeypointSet back = readKeypoints(d / "ok.h5");
+  EXPECT_EQ(back.prov.params, k.prov.params);
+  EXPECT_EQ(back.prov.inputs, k.prov.inputs);
+  EXPECT_EQ(back.prov.version, SEMLOC_VERSION) << "filled on write";
+}

@@ -112,12 +112,21 @@ struct FrameTable {
   void append(const FrameTable& o, std::size_t i);
 };
 
-/// Which stage wrote an artifact and from what.
+/// Which stage wrote an artifact and from what. The root attributes
+/// semloc_stage, semloc_version, semloc_params and semloc_inputs hold it;
+/// toJson() and fromJson() are its one JSON form, fromJson() checked.
 struct Provenance {
   std::string stage;
   Json params = Json::object();
   Json inputs = Json::array();  // [{"path":..., "xxh3_64":...}]
   std::string version;          // filled on write
+
+  /// {"stage", "version", "params", "inputs"}.
+  Json toJson() const;
+  /// The inverse, checked: stage and version strings,
+  /// params an object, inputs an array of {"path", "xxh3_64"} strings.
+  /// Throws semloc::Error saying which member is wrong.
+  static Provenance fromJson(const Json& j);
 };
 
 /// Fields shared by all per-frame artifacts.
