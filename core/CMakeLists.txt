@@ -68,7 +68,7 @@ target_link_libraries(semloc_core PUBLIC
   semloc_base semloc_io semloc_geometry semloc_learn semloc_report semloc_plugins semloc_pipeline)
 
 # The command-line shell of the stages; not part of the core.
-add_library(semloc_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/src/stage.cpp)
+add_library(semloc_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/src/stage.cpp ${CMAKE_CURRENT_SOURCE_DIR}/cli/src/stage_options.cpp)
 target_include_directories(semloc_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
 target_link_libraries(semloc_cli PUBLIC semloc_core CLI11::CLI11 PRIVATE TBB::tbb semloc_pcl)
 target_compile_options(semloc_cli PRIVATE -Wall -Wextra)

@@ -17,6 +17,9 @@ foreach(src ${SEMLOC_TEST_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE semloc_testsupport GTest::gtest_main)
+  if(src MATCHES "/core/cli/")  # the stages' shell: StageCli, option structs
+    target_link_libraries(${name} PRIVATE semloc_cli)
+  endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   # stages and tools must exist before tests that run them
   add_dependencies(${name} semloc_stages semloc_tools)

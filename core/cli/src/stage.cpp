@@ -68,6 +68,11 @@ StageCli::StageCli(std::string name, std::string description)
 }
 
 SmoothGrid& StageCli::smoothGridOptions() {
+  bindSmoothGrid(app_, grid_);
+  return grid_;
+}
+
+void bindSmoothGrid(CLI::App& app, SmoothGrid& grid) {
   auto join = [](const auto& values) {
     std::string s;
     for (const auto& v : values) {
@@ -85,7 +90,7 @@ SmoothGrid& StageCli::smoothGridOptions() {
   };
   // CLI11 runs each option's callback once it is parsed: a bad list is a usage error (exit 2)
   auto listOption = [&](const std::string& flag, const std::string& help, auto parse, auto& target) {
-    app_.add_option_function<std::string>(
+    app.add_option_function<std::string>(
             flag,
             [parse, &target, flag](const std::string& v) {
               try {
@@ -101,18 +106,17 @@ SmoothGrid& StageCli::smoothGridOptions() {
                          "scores; one value fixes it)";
   listOption("--emission",
              "hmm: posterior (the calibrated scores) | likelihood (divided by the training class frequencies)" + cv,
-             [](const std::string& v, const std::string& f) { return parseEmissionList(v, f); }, grid_.emission);
+             [](const std::string& v, const std::string& f) { return parseEmissionList(v, f); }, grid.emission);
   listOption("--transition",
              "hmm: transition model, stay (stay versus move) | symmetric (room changes counted both ways) | "
              "directed (as the training walk went)" + cv,
-             [](const std::string& v, const std::string& f) { return parseTransitionList(v, f); }, grid_.transition);
+             [](const std::string& v, const std::string& f) { return parseTransitionList(v, f); }, grid.transition);
   listOption("--prior", "hmm: pseudo-count of the transition model and of the initial distribution" + cv,
-             [](const std::string& v, const std::string& f) { return parseNumberList(v, f, false); }, grid_.prior);
+             [](const std::string& v, const std::string& f) { return parseNumberList(v, f, false); }, grid.prior);
   listOption("--floor", "hmm: smallest emission probability of a class, in [0, 1/classes)" + cv,
-             [](const std::string& v, const std::string& f) { return parseNumberList(v, f, true); }, grid_.floor);
+             [](const std::string& v, const std::string& f) { return parseNumberList(v, f, true); }, grid.floor);
   listOption("--window", "window: frames of the majority vote, this one included (1 = the raw labels)" + cv,
-             [](const std::string& v, const std::string& f) { return parseWindowList(v, f); }, grid_.window);
-  return grid_;
+             [](const std::string& v, const std::string& f) { return parseWindowList(v, f); }, grid.window);
 }
 
 const CLI::Validator& StageCli::decimal() { return kDecimal; }
@@ -205,6 +209,7 @@ int finish(int code) {
 int StageCli::run(int argc, char** argv, const std::function<void()>& body) {
   try {
     app_.parse(argc, argv);
+    for (const auto& check : checks_) check();
     checkOutputsAreNotInputs();
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app_.exit(e);  // --help, --version

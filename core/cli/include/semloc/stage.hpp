@@ -4,7 +4,8 @@
 //
 //   int main(int argc, char** argv) {
 //     semloc::StageCli cli("detect", "Detect 3D keypoints in every frame of a sequence");
-//     std::string manifest; cli.app().add_option("--manifest", manifest, "...")->required();
+//     semloc::DetectStageOptions o;         // semloc/stage_options.hpp
+//     semloc::bindOptions(cli, o);       // semloc/options.hpp
 //     return cli.run(argc, argv, [&] { ...one call into core... ; cli.report("wrote ..."); });
 //   }
 #include <CLI/CLI.hpp>
@@ -54,6 +55,10 @@ class StageCli {
   SmoothGrid& smoothGridOptions();
   /// Adds a repeatable option (e.g. --param) of KEY=VALUE strings.
   std::vector<std::string>& paramOption(const std::string& flag, const std::string& help);
+  /// A rule across options (an options struct's check(), see semloc/options.hpp):
+  /// run() calls it right after parsing; a semloc::Error it throws is a usage
+  /// error (exit 2), before any file is read.
+  void addCheck(std::function<void()> check) { checks_.push_back(std::move(check)); }
   /// Parse, echo every option ("stage: --opt = value"), apply --threads via
   /// tbb::global_control, silence PCL's per-point warnings, run body. Errors
   /// (semloc::Error, std::exception) print "stage: error: ..." and give 1;
@@ -79,6 +84,12 @@ class StageCli {
   StreamOptions stream_;
   std::vector<std::string> params_;
   SmoothGrid grid_;
+  std::vector<std::function<void()>> checks_;
 };
+
+/// The smoothing candidates of smooth and localize (StageCli::smoothGridOptions):
+/// --emission, --transition, --prior, --floor, --window into `grid`, which
+/// must outlive the parse.
+void bindSmoothGrid(CLI::App& app, SmoothGrid& grid);
 
 }  // namespace semloc
