@@ -2,7 +2,7 @@
 // with --frames/--shard), joined in frame order into the artifact the unsharded
 // stage writes, byte for byte.
 #include "semloc/pipeline.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/stage_options.hpp"
 
 int main(int argc, char** argv) {
   using namespace semloc;
@@ -11,15 +11,12 @@ int main(int argc, char** argv) {
                "(given in frame order) into the file the unsharded stage writes, byte for byte.\n"
                "The shards must come from one stage run (same options and inputs) and cover the\n"
                "sequence without gap or overlap.");
-  std::vector<std::string> shards;
-  std::string out;
-  auto& a = cli.app();
-  a.add_option("shards", shards, "shard artifacts, in frame order")->required();
-  a.add_option("--out", out, "artifact to write (.h5)")->required();
+  MergeStageOptions o;
+  bindOptions(cli, o);
   auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
-    auto t = mergeShards(shards, out, stream);
-    cli.report("wrote " + out + ": " + std::to_string(t.frames) + " frames from " + std::to_string(shards.size()) +
+    auto t = mergeShards(o.shards, o.out, stream);
+    cli.report("wrote " + o.out + ": " + std::to_string(t.frames) + " frames from " + std::to_string(o.shards.size()) +
                " shards (" + std::to_string(t.keypoints) + " keypoints, " + std::to_string(t.descriptors) +
                " descriptors) (" + formatSeconds(t.seconds) + ")");
   });

@@ -413,3 +413,40 @@ TEST(FaultOptions, UsageErrorsExit2InOneLineWithoutHugeBounds) {
   EXPECT_NE(r.output.find("normal_smoothing must be"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("/nonexistent.h5:"), std::string::npos) << "checked before reading:\n" << r.output;
 }
+
+// Integers are plain decimals on every stage ("050" is not octal 40), and the
+// rules across options (check()) are usage errors found before any file is read.
+TEST(FaultOptions, IntegersArePlainDecimalsAndOptionRulesAreUsageErrors) {
+  TempDir d("usage");
+  const std::string missing = d / "missing.h5";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {bin("validate") + " --histograms " + missing + " --classifier knn --out " + (d / "v.json") + " --folds 050",
+       "leading zero"},
+      {bin("validate") + " --histograms " + missing + " --classifier knn --out " + (d / "v.json") + " --seed 050",
+       "leading zero"},
+      {bin("validate") + " --histograms " + missing + " --classifier knn --out " + (d / "v.json") + " --seed 0x10",
+       "not a decimal integer"},
+      {bin("train") + " --histograms " + missing + " --classifier knn --out " + (d / "m.h5") + " --seed 050",
+       "leading zero"},
+      {bin("train") + " --histograms " + missing + " --classifier knn --out " + (d / "m.h5") + " --seed -1",
+       "negative"},
+      {bin("train") + " --histograms " + missing + " --classifier knn --out " + (d / "m.h5") +
+           " --calibration-folds 010",
+       "leading zero"},
+      {bin("train") + " --histograms " + missing + " --classifier knn --out " + (d / "m.h5") +
+           " --calibration-folds 1",
+       "--calibration-folds must be 0 (none) or at least 2, got 1"},
+      {bin("validate") + " --histograms " + missing + " --classifier knn --out " + (d / "v.json") + " --folds 1",
+       "--folds must be at least 2, got 1"},
+      {bin("cluster") + " --descriptors " + missing + " --out " + (d / "c.h5") + " --max-iterations 012",
+       "leading zero"},
+  };
+  for (const auto& [cmd, what] : cases) {
+    auto r = run(cmd + " 2>&1");
+    EXPECT_EQ(r.exit_code, 2) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find("usage error"), std::string::npos) << cmd << "\n" << r.output;
+    EXPECT_NE(r.output.find(what), std::string::npos) << cmd << "\n" << r.output;
+    EXPECT_EQ(r.output.find(missing), std::string::npos) << "refused before reading:\n" << r.output;
+    EXPECT_LE(countOf(r.output, "\n"), 2u) << r.output;
+  }
+}
