@@ -5,14 +5,13 @@
 #include "semloc/hash.hpp"
 #include "semloc/model.hpp"
 #include "semloc/schema.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/stage_options.hpp"
 
 int main(int argc, char** argv) {
   semloc::StageCli cli("classify", "Predict the class of every frame of a histograms artifact with a model");
-  std::string model_path, histograms, out;
-  cli.app().add_option("--model", model_path, "model artifact (.h5) from train")->required();
-  cli.app().add_option("--histograms", histograms, "histograms artifact (.h5) of the test sequence")->required();
-  cli.app().add_option("--out", out, "predictions artifact (.h5) to write")->required();
+  semloc::ClassifyStageOptions o;
+  semloc::bindOptions(cli, o);
+  const std::string &model_path = o.model, &histograms = o.histograms, &out = o.out;
   auto& stream = cli.streamOptions();
   return cli.run(argc, argv, [&] {
     if (!std::filesystem::is_regular_file(model_path)) semloc::fail(model_path, "no such model file");

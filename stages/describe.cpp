@@ -2,7 +2,7 @@
 #include "semloc/hash.hpp"
 #include "semloc/normals.hpp"
 #include "semloc/pipeline.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/stage_options.hpp"
 
 int main(int argc, char** argv) {
   using namespace semloc;
@@ -12,17 +12,11 @@ int main(int argc, char** argv) {
                "Features:\n" + FeatureRegistry::instance().describe() +
                "Normals (computed once per frame, shared by every feature; set with --normal-param):\n" +
                describeParams(normalParamSpecs()));
-  std::string keypoints, manifest_path, sequence, feature = "fpfh", out;
-  std::vector<std::string> normal_overrides;
-  auto& a = cli.app();
-  a.add_option("--keypoints", keypoints, "keypoints artifact from detect (local features)");
-  a.add_option("--manifest", manifest_path, "dataset manifest: camera intrinsics; frames for global features");
-  a.add_option("--sequence", sequence, "sequence name (global features)");
-  a.add_option("--feature", feature, "feature (see above)")->capture_default_str();
-  a.add_option("--out", out, "descriptors artifact to write (.h5)")->required();
-  auto& overrides = cli.paramOption("--param", "feature parameter, repeatable (see above)");
-  a.add_option("--normal-param", normal_overrides, "normal estimation parameter, repeatable")
-      ->type_name("KEY=VALUE")->take_all();
+  DescribeStageOptions o;
+  bindOptions(cli, o);
+  const std::string &keypoints = o.keypoints, &manifest_path = o.manifest, &sequence = o.sequence,
+                    &feature = o.feature, &out = o.out;
+  const std::vector<std::string> &overrides = o.params, &normal_overrides = o.normal_params;
   auto& stream = cli.streamOptions();
   cli.shardOptions();
   return cli.run(argc, argv, [&] {

@@ -6,7 +6,7 @@
 #include "semloc/error.hpp"
 #include "semloc/localize.hpp"
 #include "semloc/manifest.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/stage_options.hpp"
 
 int main(int argc, char** argv) {
   using namespace semloc;
@@ -19,23 +19,12 @@ int main(int argc, char** argv) {
                "keypoints, descriptors, smoothed, ms per step); everything else goes to stderr. A frame that\n"
                "cannot be read gives a line {\"frame\", \"error\"} and the next frames go on; the exit status\n"
                "is then 1. Everything stays loaded between frames; each frame uses every core (--threads).");
-  std::string model, dictionary, smooth = "none";
-  std::vector<std::string> frames;
-  auto& a = cli.app();
-  a.add_option("--model", model, "model artifact (.h5) from train")->required();
-  a.add_option("--dictionary", dictionary,
-               "dictionary artifact (.h5) of a BoW model (default: the one its training histograms name)");
-  a.add_option("--smooth", smooth, "temporal smoothing over the frames in their order: none | hmm | window")
-      ->check(CLI::IsMember({"none", "hmm", "window"}))
-      ->capture_default_str();
-  const SmoothGrid& grid = cli.smoothGridOptions();
-  std::string manifest_path, sequence;
-  a.add_option("--manifest", manifest_path,
-               "read the frames of --sequence from this manifest (PCD or depth + colour image frames), in its order");
-  a.add_option("--sequence", sequence, "the manifest's sequence to localize (with --manifest)");
-  a.add_option("frames", frames,
-               "PCD files, in time order (none and no --manifest: read from stdin, one per line, a PCD path or an "
-               "image frame's source spec as /frames/cloud holds it)");
+  LocalizeStageOptions o;
+  bindOptions(cli, o);
+  const std::string &model = o.model, &dictionary = o.dictionary, &smooth = o.smooth, &manifest_path = o.manifest,
+                    &sequence = o.sequence;
+  const std::vector<std::string>& frames = o.frames;
+  const SmoothGrid& grid = o.grid;
   cli.threadsOption();
   return cli.run(argc, argv, [&] {
     Localizer loc(loadTrainedRun(model, dictionary), smooth, grid);

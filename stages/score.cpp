@@ -7,20 +7,16 @@
 #include "semloc/hash.hpp"
 #include "semloc/report.hpp"
 #include "semloc/schema.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/stage_options.hpp"
 
 int main(int argc, char** argv) {
   semloc::StageCli cli("score",
                        "Score a predictions artifact against its truth labels: writes "
                        "report.md, confusion.svg and report.json to --out-dir and prints the "
                        "accuracy and the report's path");
-  std::string predictions, out_dir, title, run_info;
-  cli.app().add_option("--predictions", predictions, "predictions artifact (.h5) from classify")->required();
-  cli.app().add_option("--out-dir", out_dir, "folder for report.json, report.md, confusion.svg")->required();
-  cli.app().add_option("--title", title, "report title (default: from --run-info or the file name)");
-  cli.app().add_option("--run-info", run_info,
-                       "JSON object describing the run, stored as \"run\" in report.json, e.g. "
-                       "'{\"detector\":\"harris3d\",\"feature\":\"shot\",\"k\":100,\"classifier\":\"svm\"}'");
+  semloc::ScoreStageOptions o;
+  semloc::bindOptions(cli, o);
+  const std::string &predictions = o.predictions, &out_dir = o.out_dir, &title = o.title, &run_info = o.run_info;
   return cli.run(argc, argv, [&] {
     semloc::Json run = nullptr;
     if (!run_info.empty()) {

@@ -11,7 +11,7 @@
 #include "semloc/model.hpp"
 #include "semloc/schema.hpp"
 #include "semloc/smooth.hpp"
-#include "semloc/stage.hpp"
+#include "semloc/stage_options.hpp"
 
 namespace {
 
@@ -33,30 +33,12 @@ int main(int argc, char** argv) {
   semloc::StageCli cli("smooth",
                        "Temporal smoothing of a predictions artifact with the room changes of the model's training "
                        "sequence (causal: frame t uses frames <= t); writes a predictions artifact for score");
-  std::string predictions, model_path, method, manifest_path, out;
-  double reset_gap = 0.0;
-  cli.app().add_option("--predictions", predictions, "predictions artifact (.h5) from classify")->required();
-  cli.app()
-      .add_option("--model", model_path,
-                  "model artifact (.h5) the predictions were made with (its training labels and out-of-fold scores)")
-      ->required();
-  cli.app()
-      .add_option("--method", method,
-                  "hmm: causal forward filter of a Markov chain of rooms over the calibrated scores; window: "
-                  "majority of the last --window raw labels; none: copy")
-      ->required()
-      ->check(CLI::IsMember({"hmm", "window", "none"}));
-  const semloc::SmoothGrid& grid = cli.smoothGridOptions();
-  cli.app().add_option("--manifest", manifest_path,
-                       "manifest: order the frames by their \"timestamp\" (none: by the timestamps the predictions' "
-                       "frames carry, if any, else their order)");
-  cli.app()
-      .add_option("--reset-gap", reset_gap,
-                  "restart the filter where consecutive timestamps differ by more than this many seconds "
-                  "(0 = never; needs timestamps: --manifest's, or the predictions' frames')")
-      ->check(semloc::StageCli::finiteNonNegative())
-      ->capture_default_str();
-  cli.app().add_option("--out", out, "smoothed predictions artifact (.h5) to write")->required();
+  semloc::SmoothStageOptions o;
+  semloc::bindOptions(cli, o);
+  const std::string &predictions = o.predictions, &model_path = o.model, &method = o.method,
+                    &manifest_path = o.manifest, &out = o.out;
+  const semloc::SmoothGrid& grid = o.grid;
+  const double& reset_gap = o.reset_gap;
   return cli.run(argc, argv, [&] {
     if (!std::filesystem::is_regular_file(predictions)) semloc::fail(predictions, "no such predictions file");
     if (!std::filesystem::is_regular_file(model_path)) semloc::fail(model_path, "no such model file");
