@@ -18,11 +18,10 @@ int main(int argc, char** argv) {
     if (!std::filesystem::is_regular_file(model_path)) semloc::fail(model_path, "no such model file");
     if (!std::filesystem::is_regular_file(histograms)) semloc::fail(histograms, "no such histograms file");
     const semloc::Model model = semloc::readModel(model_path);
-    semloc::Provenance prov;
-    prov.stage = "classify";
-    prov.params = {{"classifier", model.info.classifier},
-                   {"classifier_params", model.info.classifier_params},
-                   {"fit_info", model.info.fit_info}};
+    semloc::Provenance prov = semloc::stageProvenance(cli.name(), o,
+                                                      {{"classifier", model.info.classifier},
+                                                       {"classifier_params", model.info.classifier_params},
+                                                       {"fit_info", model.info.fit_info}});
     prov.inputs = semloc::Json::array({semloc::inputRecord(model_path), semloc::inputRecord(histograms)});
     semloc::classifySequence(model, model_path, histograms, prov, out, stream);
     const auto p = semloc::readPredictions(out);  // labels and predictions only: O(frames)

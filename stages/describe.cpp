@@ -25,13 +25,13 @@ int main(int argc, char** argv) {
     auto nparams = resolveParams(normalParamSpecs(), normal_overrides, "normals");
     checkNormalParams(nparams);
     cli.report("feature " + feature + " " + params.json().dump() + " normals " + nparams.json().dump());
-    Json pj = {{"feature", feature}, {"feature_params", params.json()}, {"normal_params", nparams.json()}};
+    Json resolved = {{"feature_params", params.json()}, {"normal_params", nparams.json()}};
     if (info.make(params)->isGlobal()) {
       if (manifest_path.empty() || sequence.empty())
         throw Error("global feature " + feature + " needs --manifest and --sequence");
       auto m = loadManifest(manifest_path);
-      pj["sequence"] = sequence;
-      Provenance prov{"describe", pj};
+      resolved["sequence"] = sequence;
+      Provenance prov = stageProvenance(cli.name(), o, resolved);
       prov.inputs.push_back(inputRecord(manifest_path));
       auto t = describeGlobal(m, sequence, feature, params, nparams, prov, out, stream);
       cli.report("wrote " + out + ": " + std::to_string(t.descriptors) + " global descriptors of dimension " +
@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
     }
     if (keypoints.empty()) throw Error("local feature " + feature + " needs --keypoints");
     Camera camera;
-    Provenance prov{"describe", pj};
+    Provenance prov = stageProvenance(cli.name(), o, resolved);
     prov.inputs.push_back(inputRecord(keypoints));
     if (!manifest_path.empty()) {
       camera = loadManifest(manifest_path).camera;

@@ -40,35 +40,10 @@ int main(int argc, char** argv) {
     const auto& info = model.info;
     semloc::SmoothedPredictions r =
         semloc::smoothPredictions(p, predictions, info, model_path, manifest_path, method, reset_gap, grid);
-    const int C = static_cast<int>(info.classes.size());
     const std::size_t n = p.frames.size();
     const semloc::SmoothChoice& choice = r.choice;
-    const std::string& ts_source = r.timing.source;
-    const auto& o = choice.options;
     semloc::PredictionArtifact& s = r.smoothed;
-
-    semloc::Json rows = semloc::Json::array();
-    for (int i = 0; i < C; ++i)
-      rows.push_back(std::vector<double>(choice.transition.begin() + i * C, choice.transition.begin() + (i + 1) * C));
-    s.prov = semloc::Provenance{};
-    s.prov.stage = "smooth";
-    s.prov.params = {{"method", method},
-                     {"temperature", info.calibration ? semloc::Json(info.calibration->fit.temperature) : semloc::Json()},
-                     {"score_kind", p.predictions.score_kind},
-                     {"tuned", choice.tuned},
-                     {"passthrough", choice.passthrough},
-                     {"cv", choice.cv},
-                     {"reset_gap", reset_gap},
-                     {"frame_order", ts_source.empty() ? std::string("as listed") : "timestamps of " + ts_source}};
-    if (method == "hmm") {  // what the filter ran with (the window vote uses none of it)
-      s.prov.params["emission"] = o.emission;
-      s.prov.params["transition_model"] = o.transition;
-      s.prov.params["prior"] = o.prior;
-      s.prov.params["floor"] = o.floor;
-      s.prov.params["transition"] = rows;
-      s.prov.params["initial"] = choice.initial;
-    }
-    if (method == "window") s.prov.params["window"] = o.window;
+    s.prov = semloc::stageProvenance(cli.name(), o, semloc::smoothParams(r, p, info, method, reset_gap));
     s.prov.inputs = semloc::Json::array({semloc::inputRecord(predictions), semloc::inputRecord(model_path)});
     if (!manifest_path.empty()) s.prov.inputs.push_back(semloc::inputRecord(manifest_path));
 

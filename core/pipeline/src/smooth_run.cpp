@@ -106,4 +106,33 @@ SmoothedPredictions smoothPredictions(const PredictionArtifact& p, const std::st
   return r;
 }
 
+Json smoothParams(const SmoothedPredictions& r, const PredictionArtifact& p, const ModelInfo& info,
+                  const std::string& method, double reset_gap) {
+  const SmoothChoice& choice = r.choice;
+  const auto& o = choice.options;
+  const std::string& ts_source = r.timing.source;
+  const int C = static_cast<int>(info.classes.size());
+  Json params = {{"method", method},
+                 {"temperature", info.calibration ? Json(info.calibration->fit.temperature) : Json()},
+                 {"score_kind", p.predictions.score_kind},
+                 {"tuned", choice.tuned},
+                 {"passthrough", choice.passthrough},
+                 {"cv", choice.cv},
+                 {"reset_gap", reset_gap},
+                 {"frame_order", ts_source.empty() ? std::string("as listed") : "timestamps of " + ts_source}};
+  if (method == "hmm") {  // what the filter ran with (the window vote uses none of it)
+    Json rows = Json::array();
+    for (int i = 0; i < C; ++i)
+      rows.push_back(std::vector<double>(choice.transition.begin() + i * C, choice.transition.begin() + (i + 1) * C));
+    params["emission"] = o.emission;
+    params["transition_model"] = o.transition;
+    params["prior"] = o.prior;
+    params["floor"] = o.floor;
+    params["transition"] = rows;
+    params["initial"] = choice.initial;
+  }
+  if (method == "window") params["window"] = o.window;
+  return params;
+}
+
 }  // namespace semloc

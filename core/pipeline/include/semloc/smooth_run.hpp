@@ -63,4 +63,10 @@ SmoothedPredictions smoothPredictions(const PredictionArtifact& p, const std::st
                                       const std::string& manifest_path, const std::string& method, double reset_gap,
                                       const SmoothGrid& grid);
 
+/// What a smoothed predictions artifact records of how it was made (its
+/// provenance params): the method and what it ran with, the calibration's
+/// temperature, the score kind, the tuning and the frame order.
+Json smoothParams(const SmoothedPredictions& r, const PredictionArtifact& p, const ModelInfo& info,
+                  const std::string& method, double reset_gap);
+
 }  // namespace semloc
