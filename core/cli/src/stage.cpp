@@ -67,11 +67,6 @@ StageCli::StageCli(std::string name, std::string description)
   app_.get_formatter()->column_width(34);
 }
 
-SmoothGrid& StageCli::smoothGridOptions() {
-  bindSmoothGrid(app_, grid_);
-  return grid_;
-}
-
 void bindSmoothGrid(CLI::App& app, SmoothGrid& grid) {
   auto join = [](const auto& values) {
     std::string s;
@@ -165,10 +160,6 @@ void StageCli::shardOptions() {
       ->excludes(frames);
 }
 
-std::vector<std::string>& StageCli::paramOption(const std::string& flag, const std::string& help) {
-  app_.add_option(flag, params_, help)->type_name("KEY=VALUE")->take_all();
-  return params_;
-}
 
 Json StageCli::optionsJson() const {
   Json j = Json::object();

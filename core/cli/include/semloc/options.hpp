@@ -86,7 +86,7 @@ struct OptionBinder {
   void operator()(T& value, const Opt& o) const {
     CLI::Option* opt = nullptr;
     if constexpr (std::is_same_v<T, SmoothGrid>) {
-      bindSmoothGrid(app, value);  // its five list options, as StageCli::smoothGridOptions() adds them
+      bindSmoothGrid(app, value);  // its five list options
       return;
     } else if constexpr (std::is_same_v<T, bool>) {
       opt = app.add_flag(o.flag_, value, o.help_);

@@ -48,13 +48,6 @@ class StageCli {
   /// support the computation, e.g. fewer descriptors than K: `<out>.gap`
   /// holds the cause), 128+N killed by signal N (no temporary file left).
   static constexpr int kExitError = 1, kExitUsage = 2, kExitGap = 3;
-  /// Adds the smoothing candidates of smooth and localize: --emission,
-  /// --transition, --prior, --floor (hmm) and --window (window), each a comma-separated
-  /// list (default: SmoothGrid's), checked as they are parsed (exit 2); the
-  /// returned grid holds the parsed values once run() has parsed.
-  SmoothGrid& smoothGridOptions();
-  /// Adds a repeatable option (e.g. --param) of KEY=VALUE strings.
-  std::vector<std::string>& paramOption(const std::string& flag, const std::string& help);
   /// A rule across options (an options struct's check(), see semloc/options.hpp):
   /// run() calls it right after parsing; a semloc::Error it throws is a usage
   /// error (exit 2), before any file is read.
@@ -82,13 +75,11 @@ class StageCli {
   int threads_ = 0;
   bool quiet_ = false;
   StreamOptions stream_;
-  std::vector<std::string> params_;
-  SmoothGrid grid_;
   std::vector<std::function<void()>> checks_;
 };
 
-/// The smoothing candidates of smooth and localize (StageCli::smoothGridOptions):
-/// --emission, --transition, --prior, --floor, --window into `grid`, which
+/// The smoothing candidates of smooth and localize (an options struct's
+/// SmoothGrid field, semloc/options.hpp): --emission, --transition, --prior, --floor, --window into `grid`, which
 /// must outlive the parse.
 void bindSmoothGrid(CLI::App& app, SmoothGrid& grid);
 
