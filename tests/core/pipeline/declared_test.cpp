@@ -30,7 +30,7 @@ TEST(Declared, TheBuildsFragmentIsTheDeclarations) {
   const fs::path mk = fs::path(bin("semloc-pipeline")).parent_path().parent_path() / "pipeline.mk";
   ASSERT_TRUE(fs::exists(mk)) << mk;
   EXPECT_EQ(readText(mk.string()), makeFragment(pipeline()));
-  const auto r = run(bin("semloc-pipeline") + " mk 2>/dev/null");
+  const auto r = run("(" + bin("semloc-pipeline") + " mk 2>/dev/null)");
   ASSERT_EQ(r.exit_code, 0);
   EXPECT_EQ(r.output, makeFragment(pipeline()));
 }
@@ -46,7 +46,7 @@ TEST(Declared, ChoicesComeFromTheRegistries) {
   smoothing.erase(smoothing.begin());
   EXPECT_EQ(smoothing, smoothingMethods());
   EXPECT_NE(makeFragment(pipeline()).find("GLOBAL_FEATURES := esf\n"), std::string::npos);
-  const auto r = run(bin("semloc-pipeline") + " choices feature --global 2>/dev/null");
+  const auto r = run("(" + bin("semloc-pipeline") + " choices feature --global 2>/dev/null)");
   EXPECT_EQ(r.output, "esf\n");
   EXPECT_NE(run(bin("semloc-pipeline") + " choices nosuch 2>&1").exit_code, 0);
 }
