@@ -16,6 +16,7 @@
 #include "test_support.hpp"
 
 using namespace semloc;
+using semloc::test::errorOf;
 
 namespace {
 
@@ -44,14 +45,6 @@ class Ragged : public Detector {
   }
 };
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 /// Three real Kinect frames, labelled PO, CR, PO, in a manifest; the batch
 /// run of us + fpfh, a K = 4 dictionary, encode and a knn model on the histograms.

@@ -12,6 +12,7 @@
 #include "test_support.hpp"
 
 using namespace semloc;
+using semloc::test::errorOf;
 
 namespace {
 
@@ -65,14 +66,6 @@ Manifest manifestWith(const std::vector<double>& ts, const std::string& path = "
   return parseManifest(R"({"classes":[{"code":"CR"},{"code":"HA"}],"sequences":{"test":[)" + frames + "]}}", path);
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "";
-}
 
 const double kNone = std::numeric_limits<double>::quiet_NaN();
 
