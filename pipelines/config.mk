@@ -86,6 +86,20 @@ SRUN_OPTS ?=
 SRUN = srun --job-name=semloc-$(STAGE_NAME) --cpus-per-task=$(or $(CPUS_$(STAGE_NAME)),$(SRUN_CPUS)) --mem=$(MEM_$(STAGE_NAME)) $(SRUN_OPTS)
 SRUN_CPUS = $(if $(filter 0,$(THREADS)),$(error RUN uses SRUN, which needs THREADS=n (the cores each job asks for; THREADS=0 means all cores of whichever node)),$(THREADS))
 
+# ---- file names Make can carry
+# A target or prerequisite cannot hold whitespace, and these characters mean
+# something to Make or to the shell of the recipes and of the stamp writer:
+# refuse them before anything runs (a WORK of "/tmp/x y" would otherwise make
+# the stamp writer delete /tmp/x). Checked here, before the lock and before the
+# build exists (BUILD is one of these paths); semloc-clouds refuses the same
+# characters in a manifest's file names (kMakeUnsafeChars, core/pipeline
+# declared.hpp: tests/core/pipeline/declared_test.cpp checks the two agree).
+semloc_unsafe_chars := : ; % $$ \# ' " \ * ? [ ] ( ) { } | & < > = , `
+semloc_check_path = $(if $(filter-out 1,$(words x$(2)x)),$(error $(1)='$(2)' contains whitespace, which Make cannot carry in a file name: use a path without spaces or tabs),$(foreach c,$(semloc_unsafe_chars),$(if $(findstring $(c),$(2)),$(error $(1)='$(2)' contains the character $(c) which Make cannot carry in a file name: use a path without it))))
+$(call semloc_check_path,WORK,$(WORK))
+$(call semloc_check_path,DATA,$(DATA))
+$(call semloc_check_path,BUILD,$(BUILD))
+$(if $(GRID_OUT),$(call semloc_check_path,GRID_OUT,$(GRID_OUT)))
 $(if $(strip $(WORK)),,$(error WORK is empty))
 
 # single-quoted for the shell

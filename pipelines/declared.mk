@@ -12,14 +12,3 @@ ifeq ($(if $(MAKECMDGOALS),$(if $(filter-out help clean-runs clean-demo,$(MAKECM
 endif
 $(SEMLOC_PIPELINE_MK): $(or $(BUILD_STAMP),$(BIN)/semloc-pipeline)
 	$(BIN)/semloc-pipeline mk --out $@
-
-# ---- file names Make can carry
-# A target or prerequisite cannot hold whitespace, and the characters of
-# semloc_unsafe_chars (declared with the pipeline: semloc-clouds refuses them in
-# a manifest's file names) mean something to Make or to the shell of the
-# recipes and of the stamp writer: refuse them before anything runs (a WORK of
-# "/tmp/x y" would otherwise make the stamp writer delete /tmp/x).
-semloc_check_path = $(if $(filter-out 1,$(words x$(2)x)),$(error $(1)='$(2)' contains whitespace, which Make cannot carry in a file name: use a path without spaces or tabs),$(foreach c,$(semloc_unsafe_chars),$(if $(findstring $(c),$(2)),$(error $(1)='$(2)' contains the character $(c) which Make cannot carry in a file name: use a path without it))))
-$(call semloc_check_path,WORK,$(WORK))
-$(call semloc_check_path,DATA,$(DATA))
-$(call semloc_check_path,BUILD,$(BUILD))

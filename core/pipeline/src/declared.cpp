@@ -418,15 +418,6 @@ void makeGrid(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_un
   o += "GRID_GLOBAL ?= " + join(choicesOf("feature", FeatureFilter::global), " ") + "\n";
 }
 
-/// names Make cannot carry
-void makeUnsafe(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_unused]] const MakeWriter& w) {
-  o += "\n# characters Make cannot carry in a file name (whitespace aside)\nsemloc_unsafe_chars :=";
-  for (const char* c = kMakeUnsafeChars; *c; ++c) {
-    const std::string ch(1, *c);
-    o += " " + (ch == "$" ? std::string("$$") : ch == "#" ? std::string("\\#") : ch);
-  }
-  o += "\n";
-}
 
 }  // namespace
 
@@ -446,7 +437,6 @@ std::string makeFragment(const PipelineDecl& p) {
   makeRuns(o, p, w);
   makeThisRun(o, p, w);
   makeGrid(o, p, w);
-  makeUnsafe(o, p, w);
   return o;
 }
 

@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cstring>
 #include <set>
+#include <sstream>
 
 #include "semloc/smooth.hpp"
 #include "test_support.hpp"
@@ -95,4 +97,22 @@ TEST(Declared, AddingADimensionIsOneEntry) {
   EXPECT_NE(mk.find("\"encoder\":\"$(4)\"$(comma)\"classifier\":\"$(5)\""), std::string::npos);
   EXPECT_NE(mk.find("--encoder $(4)"), std::string::npos);
   EXPECT_NE(mk.find("$(foreach ENC_,$(GRID_ENCS),"), std::string::npos);
+}
+
+// Make checks WORK, DATA and BUILD before the build (and so the declaration)
+// exists: its list of unsafe characters is its own, and must be semloc-clouds'.
+TEST(Declared, MakesUnsafeCharactersAreTheDeclaredOnes) {
+  const std::string mk = readText(sourceDir() + "/pipelines/config.mk");
+  const std::string key = "\nsemloc_unsafe_chars := ";
+  const auto at = mk.find(key);
+  ASSERT_NE(at, std::string::npos);
+  std::istringstream line(mk.substr(at + key.size(), mk.find('\n', at + 1) - at - key.size()));
+  std::set<char> make_chars, declared(kMakeUnsafeChars, kMakeUnsafeChars + std::strlen(kMakeUnsafeChars));
+  for (std::string t; line >> t;) {
+    if (t == "$$") t = "$";
+    if (t == "\\#") t = "#";
+    ASSERT_EQ(t.size(), 1u) << t;
+    make_chars.insert(t[0]);
+  }
+  EXPECT_EQ(make_chars, declared);
 }

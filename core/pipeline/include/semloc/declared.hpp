@@ -110,8 +110,9 @@ std::string makeFragment(const PipelineDecl& p);
 Json pipelineJson(const PipelineDecl& p);
 
 /// Characters a Make target or prerequisite cannot carry (whitespace aside):
-/// refused in WORK, DATA, BUILD and GRID_OUT by Make, and in a manifest's file
-/// names by semloc-clouds.
+/// refused in a manifest's file names by semloc-clouds, and in WORK, DATA,
+/// BUILD and GRID_OUT by Make's own list (pipelines/config.mk, which must check
+/// BUILD before the build exists; a test checks the two lists agree).
 inline constexpr const char* kMakeUnsafeChars = ":;%$#'\"\\*?[](){}|&<>=,`";
 
 }  // namespace semloc
