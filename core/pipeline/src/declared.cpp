@@ -146,14 +146,16 @@ class MakeWriter {
   std::string dir(const std::string& level) const {
     return level.empty() ? "$(RUNS)" : "$(call semloc_dir_" + level + "," + args_ + ")";
   }
+  /// The sequence argument, $(n+1).
+  const std::string& seq() const { return seq_; }
+  /// The cell's arguments with `seq` for the sequence.
+  std::string argsWith(const std::string& seq) const { return args_.substr(0, args_.rfind(',') + 1) + seq; }
   /// The path of an input/output reference ("histograms@train") in a rule over the cell.
   std::string path(const std::string& ref) const {
-    const auto at = ref.find('@');
-    const std::string seq = at == std::string::npos ? seq_ : ref.substr(at + 1) == "train" ? "$(TRAIN_SEQ)" : "$(TEST_SEQ)";
-    std::string a = args_;
-    a = a.substr(0, a.rfind(',') + 1) + seq;
-    return "$(call semloc_path_" + artifactOf(ref) + "," + a + ")";
+    const std::string s = seqOf(ref);
+    return "$(call semloc_path_" + artifactOf(ref) + "," + argsWith(s.empty() ? seq_ : s) + ")";
   }
+  /// "$(TRAIN_SEQ)" / "$(TEST_SEQ)" for "x@train" / "x@test", "" for "x".
   std::string seqOf(const std::string& ref) const {
     const auto at = ref.find('@');
     if (at == std::string::npos) return "";
@@ -293,7 +295,7 @@ void makePaths(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_u
   }
   o += "# the artifacts over a cell\n";
   for (const auto& a : p.artifacts) {
-    const std::string file = "/" + w.cell(a.file, "$(" + std::to_string(p.dimensions.size() + 1) + ")");
+    const std::string file = "/" + w.cell(a.file, w.seq());
     std::string path = w.dir(a.level) + file;
     if (a.level_global != a.level)
       path = "$(if " + w.isGlobal() + "," + (a.level_global == "-" ? std::string() : w.dir(a.level_global) + file) +
@@ -319,14 +321,14 @@ void makeRules(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_u
   for (std::size_t i = 0; i < p.rules.size(); ++i) {
     const RuleDecl& r = p.rules[i];
     const ArtifactDecl& out = p.artifact(artifactOf(r.output));
-    std::string target = w.path(r.output.find('@') == std::string::npos ? r.output : r.output);
+    std::string target = w.path(r.output);
     const std::string outdir = target;
     if (out.kind.empty()) target += "/" + p.report_file;
     std::vector<std::string> prereqs;
     std::string args = r.args;
     for (std::size_t k = 0; k < r.inputs.size(); ++k) {
       const std::string& in = r.inputs[k];
-      const std::string path = in == "manifest" ? "$(DATA)" : in == "clouds" ? "$$(SEMLOC_CLOUDS_" + w.cell("$(s)", "$(" + std::to_string(p.dimensions.size() + 1) + ")") + ")" : w.path(in);
+      const std::string path = in == "manifest" ? "$(DATA)" : in == "clouds" ? "$$(SEMLOC_CLOUDS_" + w.seq() + ")" : w.path(in);
       prereqs.push_back(path);
       args = replaceAll(args, "$(in" + std::to_string(k) + ")", path);
     }
@@ -338,7 +340,7 @@ void makeRules(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_u
     }
     args = replaceAll(args, "$(outdir)", outdir);
     args = replaceAll(args, "$(run_info)", "$(call semloc_run_info," + w.args() + ")");
-    args = w.cell(args, "$(" + std::to_string(p.dimensions.size() + 1) + ")");
+    args = w.cell(args, w.seq());
     o += "define semloc_rule_" + std::to_string(i) + " # " + r.stage + " -> " + r.output + "\n";
     if (!stamp_path.empty())
       o += "$(if $(SEMLOC_NO_STAMPS),,$(call write_stamp," + stamp_path + "," + w.cell(r.stamp.content, "") + "))\n";
@@ -364,10 +366,8 @@ void makeRuns(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_un
       if (r.when != "any" && r.when != when) continue;
       std::string seq = r.per_sequence ? "$(s)" : w.seqOf(r.output);
       if (seq.empty()) seq = "$(TRAIN_SEQ)";
-      std::string cellargs = w.args();
-      cellargs = cellargs.substr(0, cellargs.rfind(',') + 1) + seq;
-      std::string outref = r.output;
-      std::string key = "$(call semloc_path_" + artifactOf(outref) + "," + cellargs + ")";
+      const std::string cellargs = w.argsWith(seq);
+      const std::string key = "$(call semloc_path_" + artifactOf(r.output) + "," + cellargs + ")";
       std::string call = "$(call semloc_once," + key + ",semloc_rule_" + std::to_string(i) + "," + cellargs + ")";
       if (r.per_sequence) call = "$(foreach s,$(sort $(TRAIN_SEQ) $(TEST_SEQ))," + call + ")";
       const std::string m = w.arg("smoothing");
