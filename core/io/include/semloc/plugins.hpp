@@ -1,5 +1,5 @@
 #pragma once
-// The three plug-in kinds. Each plug-in object is created per TBB task from
+// The four plug-in kinds (detectors, features, encoders, classifiers). Each plug-in object is created per TBB task from
 // its resolved parameters (PCL estimators keep working state in members, so
 // nothing is shared between tasks), and must be deterministic.
 #include <cstdint>
@@ -63,6 +63,34 @@ class Feature {
   virtual FeatureOutput compute(const FeatureInput& in) const = 0;
 };
 
+// ---------------------------------------------------------------- encoders
+struct Dictionary;  // semloc/schema.hpp
+
+/// Turns one set of local descriptors (a frame, or one cell of a spatial
+/// pyramid) into a fixed-length vector against a dictionary. Made per TBB task
+/// from its resolved parameters, then bound once to the dictionary; encode()
+/// is const and deterministic (the same descriptors give the same bytes
+/// whatever the thread count).
+class Encoder {
+ public:
+  static constexpr const char* kKind = "encoder";
+  virtual ~Encoder() = default;
+  /// Binds the encoder to the dictionary it encodes against (called once,
+  /// before encode). Throws semloc::Error saying what is missing when the
+  /// dictionary cannot serve it (fisher: a dictionary without a GMM).
+  virtual void prepare(const Dictionary& dict) = 0;
+  /// Length of one encoding (after prepare): bow/soft K, vlad K*D, fisher 2*K*D.
+  virtual std::size_t dim() const = 0;
+  /// Encodes `rows` descriptors (row-major, the dictionary's dim floats each)
+  /// into out[0, dim()), normalized as the encoder defines; rows == 0 gives
+  /// all zeros.
+  virtual void encode(const float* x, std::size_t rows, float* out) const = 0;
+  /// True when every encoding is >= 0 (histograms: the chi-square and
+  /// intersection kernels apply); false for signed encodings (vlad, fisher),
+  /// which suit a linear classifier.
+  virtual bool nonNegative() const { return true; }
+};
+
 // ---------------------------------------------------------------- classifiers
 class H5Group;  // semloc/h5io.hpp
 
@@ -87,6 +115,7 @@ class Classifier {
 
 using DetectorRegistry = Registry<Detector>;
 using FeatureRegistry = Registry<Feature>;
+using EncoderRegistry = Registry<Encoder>;
 using ClassifierRegistry = Registry<Classifier>;
 
 }  // namespace semloc
