@@ -5,9 +5,13 @@
 ##   TRAIN_SEQ = train sequence the dictionary and the classifier learn from
 ##   TEST_SEQ = test   sequence that is classified and scored
 ##   DET = us          keypoint detector: us | harris3d | narf
-##   FEAT = fpfh       feature: fpfh | pfh | pfhrgb | shot | shotcolor | narf (local), esf (global)
-##   DICT = 50         dictionary size K
-##   CLS = svm         classifier: svm | knn
+##   FEAT = fpfh       feature: fpfh | pfh | pfhrgb | shot | shotcolor | narf (local), esf (global);
+##                     a '+' list fuses features (FEAT=pfhrgb+shotcolor+esf: one dictionary and
+##                     encoding each, concatenated with weights chosen by block CV; docs/fusion.md)
+##   DICT = 50         dictionary size K (up to 4096)
+##   ENC = bow         encoder: bow | soft | vlad | fisher (docs/encoders.md; fisher fits a GMM)
+##   PYR = none        spatial pyramid of encode: none | spm (1x1 + 2x2 + 1x3) | spm+depth
+##   CLS = svm         classifier: svm | knn | linear (linear: for vlad and fisher)
 ##   SMOOTH = none     temporal smoothing of the test predictions: none | hmm | window
 ##   WORK = work       folder of all outputs (runs/<data>/<det>/<feat>/...)
 ##   THREADS = 0       worker threads per stage (0 = all cores); never changes an output
@@ -20,6 +24,7 @@
 ##   DETECT_OPTS_<det> e.g. DETECT_OPTS_harris3d="--param radius=0.04"
 ##   DESCRIBE_OPTS, DESCRIBE_OPTS_<feat>  e.g. "--param radius=0.05 --normal-param normal_smoothing=5"
 ##   CLUSTER_OPTS      e.g. "--max-iterations 50 --max-samples 50000"
+##   ENCODE_OPTS, ENCODE_OPTS_<enc>  e.g. ENCODE_OPTS_soft="--param knn=3"
 ##   TRAIN_OPTS, TRAIN_OPTS_<cls>   e.g. TRAIN_OPTS_knn="--param k=5"
 ##   SMOOTH_OPTS       e.g. "--transition stay --prior 1,10 --window 3,5" (smooth and localize;
 ##                     comma lists are the candidates block CV on the training walk chooses among)
@@ -29,6 +34,8 @@
 ##   GRID_DETS = narf harris3d us
 ##   GRID_FEATS = narf shot shotcolor pfhrgb fpfh
 ##   GRID_DICTS = 25 50 100 200
+##   GRID_ENCS = bow   encoders (e.g. "bow soft vlad fisher")
+##   GRID_PYRS = none  pyramids (e.g. "none spm")
 ##   GRID_CLS = svm knn
 ##   GRID_GLOBAL = (every global feature: esf)   run with every classifier (empty = none)
 ##   GRID_SMOOTH = hmm window   smoothing methods reported beside every run (empty = none)

@@ -60,7 +60,7 @@ endef
 # $(call semloc_once,KEY,RULE,args...): $(call RULE,args...) is evaluated once
 # however many runs ask for it (KEY: the artifact's path), so runs and the grid
 # share every detect/describe/cluster result, and each stamp is written once.
-semloc_once = $(if $(SEMLOC_DONE_$(1)),,$(eval SEMLOC_DONE_$(1) := 1)$(eval $(call $(2),$(3),$(4),$(5),$(6),$(7),$(8))))
+semloc_once = $(if $(SEMLOC_DONE_$(1)),,$(eval SEMLOC_DONE_$(1) := 1)$(eval $(call $(2),$(3),$(4),$(5),$(6),$(7),$(8),$(9),$(10),$(11),$(12))))
 
 # no stamps (nor folders) for goals that run nothing
 # (nor before the dataset's name and the declaration are known: pipelines/data.mk, declared.mk)

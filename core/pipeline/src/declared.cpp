@@ -22,7 +22,7 @@ PipelineDecl declare() {
       {"describe", "local descriptors at the keypoints, or one global descriptor per frame", true, "2G"},
       {"merge", "the frame shards of a per-frame artifact joined in frame order", true, "512M"},
       {"cluster", "k-means dictionary of 3D words from the training descriptors", true, "2G"},
-      {"encode", "one Bag-of-Words histogram per frame", true, "1G"},
+      {"encode", "one encoding per frame (Bag-of-Words, soft, VLAD, Fisher; a spatial pyramid)", true, "1G"},
       {"train", "a classifier fitted on the training histograms", true, "4G"},
       {"classify", "the test frames' predictions", true, "1G"},
       {"smooth", "temporal smoothing of the predictions along the walk", true, "512M", true},
@@ -40,17 +40,22 @@ PipelineDecl declare() {
        "", false, "feature"},
       {"dictionary", "DICT", "k", "50", "GRID_DICTS", "25 50 100 200", "dict-$(TRAIN_SEQ)-k$(v)",
        "fit-$(TRAIN_SEQ)", "0", "", true, ""},
+      {"encoding", "ENC", "encoding", "bow", "GRID_ENCS", "bow", "enc-$(v)", "", "global", "bow", false,
+       "encoder"},
+      {"pyramid", "PYR", "pyramid", "none", "GRID_PYRS", "none", "pyr-$(v)", "", "none", "none", false, ""},
       {"classifier", "CLS", "classifier", "svm", "GRID_CLS", "svm knn", "$(v)", "$(v)", "", "", false,
-       "classifier"},
+       "classifier", false, "GRID_CLS_SIGNED", "linear"},
       {"smoothing", "SMOOTH", "smooth", "none", "GRID_SMOOTH", "hmm window", "smooth-$(v)", "smooth-$(v)", "",
-       "none", false, "smoothing"},
+       "none", false, "smoothing", true},
   };
   // ---- artifacts: the folder of a dimension, a file name over the sequence $(s)
   p.artifacts = {
       {"keypoints", "detector", "keypoints-$(s).h5", "-", "keypoints"},
       {"descriptors", "feature", "descriptors-$(s).h5", "-", "descriptors"},
-      {"dictionary", "dictionary", "dictionary.h5", "-", "dictionary"},
-      {"histograms", "dictionary", "histograms-$(s).h5", "feature", "histograms"},
+      // with a GMM (cluster --gmm) when the encoder needs one: a file of its own beside the k-means one
+      {"dictionary", "dictionary", "$(if $(filter $(SEMLOC_GMM_ENCODERS),$(encoding)),gmm,dictionary).h5", "-",
+       "dictionary"},
+      {"histograms", "pyramid", "histograms-$(s).h5", "feature", "histograms"},
       {"model", "classifier", "model.h5", "classifier", "model"},
       {"predictions", "classifier", "predictions-$(s).h5", "classifier", "predictions"},
       {"smoothed", "smoothing", "predictions-$(s).h5", "smoothing", "predictions"},
@@ -77,17 +82,24 @@ PipelineDecl declare() {
                                   "--manifest $(DATA) --sequence $(s) --feature $(feature)");
   describe_global.when = "global", describe_global.per_sequence = describe_global.sharded = true;
   describe_global.stamp = describe.stamp;
-  RuleDecl cluster = rule("cluster", "dictionary", {"descriptors@train"}, "--descriptors $(in0) -k $(dictionary)");
+  RuleDecl cluster = rule("cluster", "dictionary", {"descriptors@train"},
+                          "--descriptors $(in0) -k $(dictionary)$(if $(filter $(SEMLOC_GMM_ENCODERS),$(encoding)), --gmm)");
   cluster.when = "local";
   cluster.stamp = {"cluster.opts", "", "seed=$(SEED) $(CLUSTER_OPTS)", "--seed $(SEED) $(CLUSTER_OPTS)"};
-  RuleDecl encode = rule("encode", "histograms", {"descriptors", "dictionary"},
-                         "--descriptors $(in0) --dictionary $(in1)");
+  // the default (bow, no pyramid) is today's command: the encoder and the pyramid only when asked for
+  RuleDecl encode = rule("encode", "histograms", {"descriptors", "dictionary", "keypoints"},
+                         "--descriptors $(in0) --dictionary $(in1)$(if $(filter-out bow,$(encoding)), --encoder "
+                         "$(encoding))$(if $(filter-out none,$(pyramid)), --pyramid $(pyramid) --keypoints $(in2))");
   encode.when = "local", encode.per_sequence = encode.sharded = true;
-  RuleDecl train = rule("train", "model", {"histograms@train"}, "--histograms $(in0) --classifier $(classifier)");
+  encode.stamp = {"encode-$(encoding).opts", "", "$(ENCODE_OPTS) $(ENCODE_OPTS_$(encoding))", ""};
+  RuleDecl train = rule("train", "model", {"histograms@train"},
+                        "$(foreach h,$(in0),--histograms $(h)) --classifier $(classifier)");
+  train.fused = true;
   train.stamp = {"train-$(classifier).opts", "", "seed=$(SEED) $(TRAIN_OPTS) $(TRAIN_OPTS_$(classifier))",
                  "--seed $(SEED) $(TRAIN_OPTS) $(TRAIN_OPTS_$(classifier))"};
   RuleDecl classify = rule("classify", "predictions@test", {"model", "histograms@test"},
-                           "--model $(in0) --histograms $(in1)");
+                           "--model $(in0) $(foreach h,$(in1),--histograms $(h))");
+  classify.fused = true;
   RuleDecl smooth = rule("smooth", "smoothed@test", {"predictions@test", "model", "manifest"},
                          "--predictions $(in0) --model $(in1) --manifest $(DATA) --method $(smoothing)");
   smooth.smoothing = "some", smooth.threads = false;
@@ -137,6 +149,7 @@ class MakeWriter {
   }
   const std::string& args() const { return args_; }
   std::string arg(const std::string& dim) const { return "$(" + std::to_string(index_.at(dim)) + ")"; }
+  std::size_t index(const std::string& dim) const { return index_.at(dim); }
   /// $(detector) ... $(s) of a declaration's Make text -> the cell's arguments.
   std::string cell(std::string text, const std::string& seq) const {
     for (const auto& d : p_.dimensions) text = replaceAll(text, "$(" + d.name + ")", arg(d.name));
@@ -154,6 +167,14 @@ class MakeWriter {
   std::string path(const std::string& ref) const {
     const std::string s = seqOf(ref);
     return "$(call semloc_path_" + artifactOf(ref) + "," + argsWith(s.empty() ? seq_ : s) + ")";
+  }
+  /// The paths of a reference for each part of the cell's (fused) feature.
+  std::string partPaths(const std::string& ref) const {
+    const std::string s = seqOf(ref);
+    std::string a = argsWith(s.empty() ? seq_ : s);
+    const std::string f = arg("feature");
+    a.replace(a.find(f), f.size(), "$(f)");
+    return "$(foreach f,$(call semloc_parts," + f + "),$(call semloc_path_" + artifactOf(ref) + "," + a + "))";
   }
   /// "$(TRAIN_SEQ)" / "$(TEST_SEQ)" for "x@train" / "x@test", "" for "x".
   std::string seqOf(const std::string& ref) const {
@@ -212,6 +233,7 @@ const PipelineDecl& pipeline() {
 std::vector<std::string> choicesOf(const std::string& choices, FeatureFilter filter) {
   if (choices == "detector") return DetectorRegistry::instance().names();
   if (choices == "classifier") return ClassifierRegistry::instance().names();
+  if (choices == "encoder") return EncoderRegistry::instance().names();
   if (choices == "smoothing") {
     std::vector<std::string> v{"none"};
     for (const auto& m : smoothingMethods()) v.push_back(m);
@@ -227,7 +249,7 @@ std::vector<std::string> choicesOf(const std::string& choices, FeatureFilter fil
     return v;
   }
   if (choices.empty()) return {};
-  throw Error("no choices of kind '" + choices + "' (known: detector, feature, classifier, smoothing)");
+  throw Error("no choices of kind '" + choices + "' (known: detector, feature, encoder, classifier, smoothing)");
 }
 
 namespace {
@@ -251,9 +273,24 @@ void makePlugins(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe
   o += "\nSEMLOC_DETECTORS := " + join(choicesOf("detector"), " ") + "\n";
   o += "SEMLOC_FEATURES := " + join(choicesOf("feature"), " ") + "\n";
   o += "GLOBAL_FEATURES := " + join(choicesOf("feature", FeatureFilter::global), " ") + "\n";
+  o += "SEMLOC_ENCODERS := " + join(choicesOf("encoder"), " ") + "\n";
+  std::vector<std::string> gmm;
+  for (const auto& n : EncoderRegistry::instance().names()) {
+    const auto& info = EncoderRegistry::instance().get(n);
+    if (info.make(resolveParams(info.params, {}, "encoder " + n))->needsGmm()) gmm.push_back(n);
+  }
+  o += "SEMLOC_GMM_ENCODERS := " + join(gmm, " ") + "\n";
+  std::vector<std::string> sig;
+  for (const auto& n : EncoderRegistry::instance().names()) {
+    const auto& info = EncoderRegistry::instance().get(n);
+    if (!info.make(resolveParams(info.params, {}, "encoder " + n))->nonNegative()) sig.push_back(n);
+  }
+  o += "SEMLOC_SIGNED_ENCODERS := " + join(sig, " ") + "\n";
   o += "SEMLOC_CLASSIFIERS := " + join(choicesOf("classifier"), " ") + "\n";
   o += "SEMLOC_SMOOTHING := " + join(choicesOf("smoothing"), " ") + "\n";
   o += "semloc_is_global = $(filter $(1),$(GLOBAL_FEATURES))\n";
+  o += "# the parts of a fused feature (FEAT=a+b): a b; a plain feature is its one part\n";
+  o += "semloc_parts = $(subst +, ,$(1))\n";
 }
 
 /// the dimensions: defaults, checks, grid lists
@@ -264,6 +301,7 @@ void makeDimensions(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[ma
   for (const auto& d : p.dimensions) {
     o += d.make_var + " ?= " + d.defaults + "\n";
     if (!d.grid_var.empty()) o += d.grid_var + " ?= " + d.grid_default + "\n";
+    if (!d.grid_var_signed.empty()) o += d.grid_var_signed + " ?= " + d.grid_default_signed + "\n";
     if (d.numeric) {
       o += "$(call semloc_decimal,$(" + d.make_var + ")," + d.make_var + ")\n";
       if (!d.grid_var.empty())
@@ -287,7 +325,8 @@ void makePaths(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_u
   for (const auto& d : p.dimensions) {
     const std::string v = w.arg(d.name);
     const std::string seg = replaceAll(d.segment, "$(v)", v), seg_g = replaceAll(d.segment_global, "$(v)", v);
-    std::string s = seg == seg_g ? "/" + seg : "$(if " + w.isGlobal() + ",/" + seg_g + ",/" + seg + ")";
+    std::string s = seg == seg_g ? "/" + seg
+                    : "$(if " + w.isGlobal() + "," + (seg_g.empty() ? "" : "/" + seg_g) + ",/" + seg + ")";
     if (!d.none_value.empty())
       s = "$(if $(filter-out " + d.none_value + ",$(or " + v + "," + d.none_value + "))," + s + ")";
     o += "semloc_dir_" + d.name + " = " + w.dir(prev) + s + "\n";
@@ -328,7 +367,10 @@ void makeRules(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_u
     std::string args = r.args;
     for (std::size_t k = 0; k < r.inputs.size(); ++k) {
       const std::string& in = r.inputs[k];
-      const std::string path = in == "manifest" ? "$(DATA)" : in == "clouds" ? "$$(SEMLOC_CLOUDS_" + w.seq() + ")" : w.path(in);
+      const std::string path = in == "manifest" ? "$(DATA)"
+                               : in == "clouds" ? "$$(SEMLOC_CLOUDS_" + w.seq() + ")"
+                               : r.fused && artifactOf(in) == "histograms" ? w.partPaths(in)
+                                                                            : w.path(in);
       prereqs.push_back(path);
       args = replaceAll(args, "$(in" + std::to_string(k) + ")", path);
     }
@@ -355,15 +397,18 @@ void makeRules(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_u
   }
 }
 
-/// a run: every rule from the manifest to the report, each defined once
+/// a run: every rule from the manifest to the report, each defined once.
+/// Upstream (the rules of local or of global features only: detect ...
+/// encode) runs once per part of the feature, each part in its own run;
+/// downstream (train ... score) once, in the cell's own folders.
 void makeRuns(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_unused]] const MakeWriter& w) {
   o += "\n# $(call semloc_run,cell...): every rule of one run (defined once however many runs need it)\n";
   const std::size_t n = p.dimensions.size();
-  for (const std::string when : {"local", "global"}) {
-    o += "semloc_run_" + when + " =";
+  for (const std::string part : {"local", "global", "any"}) {
+    o += "semloc_run_" + std::string(part == "any" ? "down" : part) + " =";
     for (std::size_t i = 0; i < p.rules.size(); ++i) {
       const RuleDecl& r = p.rules[i];
-      if (r.when != "any" && r.when != when) continue;
+      if (r.when != part) continue;
       std::string seq = r.per_sequence ? "$(s)" : w.seqOf(r.output);
       if (seq.empty()) seq = "$(TRAIN_SEQ)";
       const std::string cellargs = w.argsWith(seq);
@@ -377,10 +422,15 @@ void makeRuns(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_un
     }
     o += "\n";
   }
-  std::vector<std::string> a;
-  for (std::size_t i = 1; i <= n; ++i) a.push_back(i == n ? "$(or $(" + std::to_string(i) + "),none)" : "$(" + std::to_string(i) + ")");
-  o += "semloc_run = $(if " + w.isGlobal() + ",$(call semloc_run_global," + join(a, ",") +
-       "),$(call semloc_run_local," + join(a, ",") + "))\n";
+  std::vector<std::string> a, up;
+  for (std::size_t i = 1; i <= n; ++i) {
+    const std::string v = i == n ? "$(or $(" + std::to_string(i) + "),none)" : "$(" + std::to_string(i) + ")";
+    a.push_back(v);
+    up.push_back(p.dimensions[i - 1].name == "feature" ? "$(f)" : v);
+  }
+  o += "semloc_run = $(foreach f,$(call semloc_parts,$(" + std::to_string(w.index("feature")) +
+       ")),$(if $(call semloc_is_global,$(f)),$(call semloc_run_global," + join(up, ",") +
+       "),$(call semloc_run_local," + join(up, ",") + ")))$(call semloc_run_down," + join(a, ",") + ")\n";
 }
 
 /// the run the variables name (Makefile.pipeline's `all` and `localize`)
@@ -407,9 +457,12 @@ void makeGrid(std::string& o, [[maybe_unused]] const PipelineDecl& p, [[maybe_un
     body += args + "))$(call semloc_path_report" + args + ",$(TEST_SEQ))/" + p.report_file;
     for (auto it = p.dimensions.rbegin(); it != p.dimensions.rend(); ++it) {
       std::string list = "$(" + it->grid_var + ")";
+      if (!it->grid_var_signed.empty())
+        list = "$(if $(filter $(SEMLOC_SIGNED_ENCODERS),$(" + p.dimension("encoding").make_var + "_)),$(" +
+               it->grid_var_signed + ")," + list + ")";
       if (global && !it->value_global.empty()) list = it->value_global;
       if (global && it->name == "feature") list = "$(GRID_GLOBAL)";
-      if (!it->none_value.empty()) list = it->none_value + " " + list;
+      if (it->grid_with_none) list = it->none_value + " $(filter-out " + it->none_value + "," + list + ")";
       body = "$(foreach " + it->make_var + "_," + list + "," + body + ")";
     }
     return body;

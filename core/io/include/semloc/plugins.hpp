@@ -89,6 +89,9 @@ class Encoder {
   /// intersection kernels apply); false for signed encodings (vlad, fisher),
   /// which suit a linear classifier.
   virtual bool nonNegative() const { return true; }
+  /// True when the encoder needs the dictionary's GMM (fisher): the pipeline
+  /// then has `cluster --gmm` fit one.
+  virtual bool needsGmm() const { return false; }
 };
 
 // ---------------------------------------------------------------- classifiers

@@ -14,7 +14,8 @@ namespace semloc {
 
 /// A dimension of a run: one Make variable, one key of the run record, one
 /// path segment (or none). Dimensions are listed in the order of the run
-/// folders: data / detector / feature / dictionary / classifier / smoothing.
+/// folders: data / detector / feature / dictionary / encoding / pyramid /
+/// classifier / smoothing.
 struct DimensionDecl {
   std::string name;        // "detector"
   std::string make_var;    // "DET": the variable users set
@@ -24,16 +25,24 @@ struct DimensionDecl {
   std::string grid_default;
   /// The path segment below the previous dimension's folder, in Make syntax
   /// over $(v) (this dimension's value): "$(v)", "dict-$(TRAIN_SEQ)-k$(v)";
-  /// segment_global: the same for a global feature's run ("global", "fit-$(TRAIN_SEQ)").
+  /// segment_global: the same for a global feature's run ("global", "fit-$(TRAIN_SEQ)"; "" = no segment).
   std::string segment, segment_global;
   /// The run record's value for a global feature's run ("none", "0"; "" = the value).
   std::string value_global;
-  /// "none" for a dimension whose value "none" adds no segment (smoothing).
+  /// The value that adds no segment ("none" for smoothing, "bow" for the encoding).
   std::string none_value;
   bool numeric = false;    // a plain decimal (K): checked, and a number in the run record
-  /// Where its choices come from: "detector", "feature", "classifier",
-  /// "smoothing" (plug-in registries) or "" (free: a number).
+  /// Where its choices come from: "detector", "feature", "encoder",
+  /// "classifier", "smoothing" (plug-in registries) or "" (free: a number, a
+  /// pyramid's spec).
   std::string choices;
+  /// The grid always holds the none_value's run beside its list (smoothing:
+  /// the unsmoothed run is what the smoothed ones are compared with).
+  bool grid_with_none = false;
+  /// The grid list (and its default) used instead of grid_var in the cells of
+  /// a signed encoding (vlad, fisher: Encoder::nonNegative() false), which the
+  /// histogram kernels refuse ("" = grid_var everywhere).
+  std::string grid_var_signed, grid_default_signed;
 };
 
 /// An artifact: a file in the folder of one dimension, named by a pattern
@@ -71,6 +80,9 @@ struct RuleDecl {
   bool per_sequence = false;      // one rule per sequence (train and test)
   bool sharded = false;           // SHARDS=n: n jobs on frame ranges, joined by merge
   bool threads = true;            // takes --threads
+  /// Its "histograms" inputs are one per part of a fused feature (FEAT=a+b:
+  /// the histograms of a and of b, each of its own run); one for a plain one.
+  bool fused = false;
   StampDecl stamp;
 };
 
