@@ -142,6 +142,45 @@ TEST_F(Pipeline, NewDictSizeRerunsClusterToScoreOnly) {
   EXPECT_TRUE(plannedStages(*dir_, "").empty());
 }
 
+// Another encoding or pyramid of the same dictionary: encode onward, in
+// folders of their own; the bow run and its dictionary stay as they are.
+TEST_F(Pipeline, NewEncodingRerunsEncodeToScoreOnly) {
+  auto planned = plannedStages(*dir_, "ENC=soft PYR=spm");
+  std::set<std::string> kinds(planned.begin(), planned.end());
+  EXPECT_EQ(kinds, (std::set<std::string>{"encode", "train", "classify", "score"}));
+  auto before = mtimes(*dir_ / "work/runs");
+  auto r = run(makeCmd(*dir_, "ENC=soft PYR=spm"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto after = mtimes(*dir_ / "work/runs");
+  for (const auto& [path, t] : before) EXPECT_EQ(after.at(path), t) << path << " was rewritten";
+  const fs::path rep = *dir_ / "work/runs/demo/us/fpfh/dict-train-k50/enc-soft/pyr-spm/svm/report-test/report.json";
+  ASSERT_TRUE(fs::exists(rep));
+  const auto j = nlohmann::json::parse(readText(rep.string()));
+  EXPECT_EQ(j["run"]["encoding"], "soft");
+  EXPECT_EQ(j["run"]["pyramid"], "spm");
+  EXPECT_TRUE(plannedStages(*dir_, "ENC=soft PYR=spm").empty());
+  EXPECT_TRUE(plannedStages(*dir_, "").empty());
+}
+
+// FEAT=a+b: each part's detect..encode once (the fpfh part is the run of
+// before, already done), one train and one classify over both parts'
+// histograms in the fused feature's folders.
+TEST_F(Pipeline, FusedFeatureTrainsOnEveryPartsHistograms) {
+  auto r = run(makeCmd(*dir_, "-n FEAT=fpfh+shot"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  auto planned = stagesPlanned(r.output);
+  EXPECT_EQ(std::count(planned.begin(), planned.end(), "train"), 1) << r.output;
+  EXPECT_EQ(std::count(planned.begin(), planned.end(), "describe"), 2) << r.output;  // shot, train and test
+  EXPECT_EQ(std::count(planned.begin(), planned.end(), "cluster"), 1) << r.output;   // shot's
+  const std::regex train(R"(train .*--histograms \S*/us/fpfh/dict-train-k50/histograms-train\.h5 --histograms )"
+                         R"(\S*/us/shot/dict-train-k50/histograms-train\.h5 .*--out \S*/us/fpfh\+shot/dict-train-k50/svm/model\.h5)");
+  EXPECT_TRUE(std::regex_search(r.output, train)) << r.output;
+  auto full = run(makeCmd(*dir_, "FEAT=fpfh+shot"));
+  ASSERT_EQ(full.exit_code, 0) << full.output;
+  EXPECT_TRUE(fs::exists(*dir_ / "work/runs/demo/us/fpfh+shot/dict-train-k50/svm/report-test/report.json"));
+  EXPECT_TRUE(plannedStages(*dir_, "FEAT=fpfh+shot").empty());
+}
+
 TEST_F(Pipeline, DictMustBeAPlainDecimal) {
   for (const char* v : {"DICT=050", "DICT=0x32", "GRID_DICTS='25 050'"}) {
     auto r = run(makeCmd(*dir_, std::string("-n ") + v + " 2>&1"));

@@ -73,30 +73,46 @@ TEST(Declared, EveryInputIsMadeByARule) {
 // below it moved to its folder, its value in the rules' options.
 TEST(Declared, AddingADimensionIsOneEntry) {
   PipelineDecl p = pipeline();
-  DimensionDecl enc;
-  enc.name = "encoder";
-  enc.make_var = "ENC";
-  enc.run_key = "encoder";
-  enc.defaults = "bow";
-  enc.grid_var = "GRID_ENCS";
-  enc.grid_default = "bow";
-  enc.segment = enc.segment_global = "$(v)";
+  DimensionDecl w;
+  w.name = "weighting";
+  w.make_var = "WEIGHT";
+  w.run_key = "weighting";
+  w.defaults = "none";
+  w.grid_var = "GRID_WEIGHTS";
+  w.grid_default = "none";
+  w.segment = w.segment_global = "$(v)";
   auto at = std::find_if(p.dimensions.begin(), p.dimensions.end(), [](auto& d) { return d.name == "classifier"; });
-  p.dimensions.insert(at, enc);
+  p.dimensions.insert(at, w);
   for (auto& a : p.artifacts)
-    if (a.name == "histograms") a.level = "encoder";
+    if (a.name == "histograms") a.level = "weighting";
   for (auto& r : p.rules)
-    if (r.stage == "encode") r.args += " --encoder $(encoder)";
+    if (r.stage == "encode") r.args += " --weighting $(weighting)";
   const std::string mk = makeFragment(p);
-  EXPECT_NE(mk.find("ENC ?= bow\n"), std::string::npos);
-  EXPECT_NE(mk.find("SEMLOC_DIMENSIONS := DET FEAT DICT ENC CLS SMOOTH\n"), std::string::npos);
-  EXPECT_NE(mk.find("semloc_dir_encoder = $(call semloc_dir_dictionary,$(1),$(2),$(3),$(4),$(5),$(6),$(7))/$(4)"),
+  EXPECT_NE(mk.find("WEIGHT ?= none\n"), std::string::npos);
+  EXPECT_NE(mk.find("SEMLOC_DIMENSIONS := DET FEAT DICT ENC PYR WEIGHT CLS SMOOTH\n"), std::string::npos);
+  EXPECT_NE(mk.find("semloc_dir_weighting = $(call semloc_dir_pyramid,$(1),$(2),$(3),$(4),$(5),$(6),$(7),$(8),$(9))/$(6)"),
             std::string::npos);
-  EXPECT_NE(mk.find("semloc_dir_classifier = $(call semloc_dir_encoder,"), std::string::npos);
+  EXPECT_NE(mk.find("semloc_dir_classifier = $(call semloc_dir_weighting,"), std::string::npos);
   EXPECT_NE(mk.find("semloc_path_histograms = $(if $(call semloc_is_global,$(2)),"), std::string::npos);
-  EXPECT_NE(mk.find("\"encoder\":\"$(4)\"$(comma)\"classifier\":\"$(5)\""), std::string::npos);
-  EXPECT_NE(mk.find("--encoder $(4)"), std::string::npos);
-  EXPECT_NE(mk.find("$(foreach ENC_,$(GRID_ENCS),"), std::string::npos);
+  EXPECT_NE(mk.find("\"weighting\":\"$(6)\"$(comma)\"classifier\":\"$(7)\""), std::string::npos);
+  EXPECT_NE(mk.find("--weighting $(6)"), std::string::npos);
+  EXPECT_NE(mk.find("$(foreach WEIGHT_,$(GRID_WEIGHTS),"), std::string::npos);
+}
+
+// The encoding and the pyramid add no folder at their defaults (every run of
+// before keeps its paths), one each otherwise; a fused feature's train reads
+// the histograms of each of its parts, each in its own part's folders.
+TEST(Declared, EncodingPyramidAndFusion) {
+  const std::string mk = makeFragment(pipeline());
+  EXPECT_NE(mk.find("semloc_dir_encoding = $(call semloc_dir_dictionary,$(1),$(2),$(3),$(4),$(5),$(6),$(7),$(8))"
+                    "$(if $(filter-out bow,$(or $(4),bow)),$(if $(call semloc_is_global,$(2)),,/enc-$(4)))"),
+            std::string::npos);
+  EXPECT_NE(mk.find("/pyr-$(5)"), std::string::npos);
+  EXPECT_NE(mk.find("semloc_parts = $(subst +, ,$(1))"), std::string::npos);
+  EXPECT_NE(mk.find("$(foreach h,$(foreach f,$(call semloc_parts,$(2)),$(call semloc_path_histograms,$(1),$(f),"),
+            std::string::npos);
+  EXPECT_NE(mk.find("semloc_run = $(foreach f,$(call semloc_parts,$(2)),"), std::string::npos);
+  EXPECT_NE(mk.find("GRID_CLS_SIGNED ?= linear\n"), std::string::npos);
 }
 
 // Make checks WORK, DATA and BUILD before the build (and so the declaration)
