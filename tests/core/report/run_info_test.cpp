@@ -105,9 +105,60 @@ TEST(RunInfo, RefusesANegativeOrHugeK) {
 
 TEST(RunInfo, RefusesUnknownKeys) {
   Json j = Json::parse(kPipelineRecord);
-  j["encoding"] = "bow";
+  j["dataset"] = "demo";
   const std::string e = errorOf(j);
-  EXPECT_TRUE(has(e, "--run-info: unknown key \"encoding\"")) << e;
+  EXPECT_TRUE(has(e, "--run-info: unknown key \"dataset\"")) << e;
   // and lists the keys it knows
-  EXPECT_TRUE(has(e, "detector, feature, k, classifier, smooth, train, test")) << e;
+  EXPECT_TRUE(has(e, "detector, feature, k, encoding, pyramid, classifier, smooth, train, test")) << e;
+}
+
+// issue 21: the encoding of the histograms and the spatial pyramid complete the cell
+const char* kEncodedRecord =
+    R"({"detector":"us","feature":"pfhrgb+shotcolor","k":100,"encoding":"vlad","pyramid":"spm+depth",)"
+    R"("classifier":"svm","train":"train","test":"test"})";
+
+TEST(RunInfo, ReadsEncodingAndPyramid) {
+  const RunInfo r = RunInfo::fromJson(Json::parse(kEncodedRecord), "--run-info");
+  EXPECT_EQ(r.feature, "pfhrgb+shotcolor");
+  EXPECT_EQ(r.encoding, "vlad");
+  EXPECT_EQ(r.pyramid, "spm+depth");
+  EXPECT_EQ(r.encodingName(), "vlad");
+  EXPECT_EQ(r.pyramidName(), "spm+depth");
+  EXPECT_FALSE(r.smooth);
+}
+
+TEST(RunInfo, EncodingAndPyramidRoundTripWithAndWithoutThem) {
+  for (const char* text : {kEncodedRecord, kPipelineRecord,
+                           R"({"detector":"us","feature":"fpfh","k":25,"classifier":"svm","encoding":"bow"})",
+                           R"({"detector":"us","feature":"fpfh","k":25,"classifier":"svm","pyramid":"spm"})"}) {
+    const Json j = Json::parse(text);
+    const RunInfo r = RunInfo::fromJson(j, "x");
+    EXPECT_EQ(r.toJson(), j) << text;
+    EXPECT_EQ(r.toJson().dump(2), j.dump(2)) << text;
+    EXPECT_EQ(RunInfo::fromJson(r.toJson(), "x"), r) << text;
+  }
+  // a report written before the keys existed: bow, no pyramid, and written back without them
+  const RunInfo old = RunInfo::fromJson(Json::parse(kPipelineRecord), "x");
+  EXPECT_FALSE(old.encoding);
+  EXPECT_FALSE(old.pyramid);
+  EXPECT_EQ(old.encodingName(), "bow");
+  EXPECT_EQ(old.pyramidName(), "none");
+  EXPECT_FALSE(old.toJson().contains("encoding"));
+  EXPECT_FALSE(old.toJson().contains("pyramid"));
+  EXPECT_EQ(old.toJson().dump(), Json::parse(kPipelineRecord).dump());
+  // "encoding": "bow" given is kept (the same cell as absent, but the record is what score was given)
+  const RunInfo given = RunInfo::fromJson(Json::parse(R"({"detector":"us","feature":"fpfh","k":25,"classifier":"svm","encoding":"bow"})"), "x");
+  EXPECT_EQ(given.encoding, "bow");
+  EXPECT_NE(given, RunInfo::fromJson(Json::parse(R"({"detector":"us","feature":"fpfh","k":25,"classifier":"svm"})"), "x"));
+}
+
+TEST(RunInfo, RefusesAWrongTypeOfEncodingOrPyramid) {
+  for (const char* key : {"encoding", "pyramid"})
+    for (const Json& value : {Json(nullptr), Json(3), Json::array({"vlad"}), Json(true)}) {
+      Json j = Json::parse(kEncodedRecord);
+      j[key] = value;
+      const std::string e = errorOf(j, "r.json: \"run\"");
+      EXPECT_TRUE(has(e, std::string("r.json: \"run\": \"") + key + "\" must be a string, got " + value.dump()))
+          << key << " = " << value.dump() << ": " << e;
+    }
 }
