@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "test_support.hpp"
@@ -117,8 +118,8 @@ TEST(GridReport, SmoothedRunsAreColumnGroupsAndCvIsComparedWithTest) {
       << md;
   EXPECT_EQ(countOf(md, "| us | fpfh | 50 | svm |"), 1u) << md;  // not a row of its own (SVM vs kNN aside)
   const std::string csv = readText(out + "/results.csv");
-  EXPECT_NE(csv.find("us,fpfh,50,svm,0,hmm,0.600000,0.450000,,80,,,"), std::string::npos) << csv;
-  EXPECT_NE(csv.find("us,fpfh,50,svm,0,none,0.500000,0.400000,,80,0.700000,blocks,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("us,fpfh,50,bow,none,svm,0,hmm,0.600000,0.450000,,80,,,"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("us,fpfh,50,bow,none,svm,0,none,0.500000,0.400000,,80,0.700000,blocks,"), std::string::npos) << csv;
   // the same smoothed run twice is an error
   auto dup = run(bin("grid-report") + " --out-dir '" + out + "'" + joined(files) + " '" + files[1] + "'");
   EXPECT_NE(dup.exit_code, 0) << dup.output;
@@ -134,14 +135,14 @@ TEST(GridReport, CsvMarkdownAndFigure) {
 
   const auto csv = lines(readText(out + "/results.csv"));
   const std::vector<std::string> expect = {
-      "detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,cv_accuracy,"
-      "cv_split,report,gap",
-      "harris3d,shot,25,svm,0,none,0.600000,0.400000,,100,,," + g.files[0] + ",",
-      "harris3d,shot,25,knn,0,none,0.650000,0.450000,,100,,," + g.files[2] + ",",
-      "harris3d,shot,50,svm,0,none,0.700000,0.500000,,100,,," + g.files[1] + ",",
-      "harris3d,shot,50,knn,0,none,0.500000,0.300000,,100,,," + g.files[3] + ",",
-      "uniform,fpfh,25,svm,0,none,0.800000,0.600000,,100,,," + g.files[5] + ",",
-      "none,esf,0,svm,1,none,0.550000,0.350000,,100,,," + g.files[4] + ",",
+      "detector,feature,k,encoding,pyramid,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,"
+      "cv_accuracy,cv_split,report,gap",
+      "harris3d,shot,25,bow,none,svm,0,none,0.600000,0.400000,,100,,," + g.files[0] + ",",
+      "harris3d,shot,25,bow,none,knn,0,none,0.650000,0.450000,,100,,," + g.files[2] + ",",
+      "harris3d,shot,50,bow,none,svm,0,none,0.700000,0.500000,,100,,," + g.files[1] + ",",
+      "harris3d,shot,50,bow,none,knn,0,none,0.500000,0.300000,,100,,," + g.files[3] + ",",
+      "uniform,fpfh,25,bow,none,svm,0,none,0.800000,0.600000,,100,,," + g.files[5] + ",",
+      "none,esf,0,global,none,svm,1,none,0.550000,0.350000,,100,,," + g.files[4] + ",",
   };
   EXPECT_EQ(csv, expect);
 
@@ -234,7 +235,7 @@ TEST(GridReport, MissingOkListsRunsNotComputed) {
   const std::string md = readText(out + "/results.md");
   EXPECT_NE(md.find("1 runs could not be computed"), std::string::npos) << md;
   EXPECT_NE(md.find(gone), std::string::npos) << md;
-  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,25,svm"), std::string::npos);
+  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,25,bow,none,svm"), std::string::npos);
   EXPECT_NE(run(bin("grid-report") + " --missing-ok --out-dir '" + out + "' '" + gone + "'").exit_code, 0)
       << "no report at all is still an error";
 }
@@ -276,10 +277,10 @@ TEST(GridReport, GapsAreResults) {
     EXPECT_EQ(r.exit_code, 3) << "every missing report is a gap\n" << r.output;
     const std::string csv = readText(out + "/results.csv");
     EXPECT_EQ(lines(csv)[0],
-              "detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,cv_accuracy,"
-              "cv_split,report,gap");
-    EXPECT_NE(csv.find("narf,narf,200,svm,0,none,,,,,,," + gap + ",132 descriptors < K = 200\n"), std::string::npos) << csv;
-    EXPECT_NE(csv.find("us,fpfh,25,svm,0,none,0.700000,0.600000,,50,,," + ok1 + ",\n"), std::string::npos) << csv;
+              "detector,feature,k,encoding,pyramid,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,"
+              "cv_accuracy,cv_split,report,gap");
+    EXPECT_NE(csv.find("narf,narf,200,bow,none,svm,0,none,,,,,,," + gap + ",132 descriptors < K = 200\n"), std::string::npos) << csv;
+    EXPECT_NE(csv.find("us,fpfh,25,bow,none,svm,0,none,0.700000,0.600000,,50,,," + ok1 + ",\n"), std::string::npos) << csv;
     EXPECT_EQ(csv.find("wrong cell"), std::string::npos) << csv;
     EXPECT_EQ(csv.find("outside"), std::string::npos) << csv;
     const std::string md = readText(out + "/results.md");
@@ -296,7 +297,7 @@ TEST(GridReport, GapsAreResults) {
   writeText(runs + "/narf/keypoints-test.h5.gap", "no keypoints in frame 0003\n");
   auto r = run(bin("grid-report") + " --gaps --runs-dir '" + runs + "' --out-dir '" + out + "'" + files + " '" + gap2 + "'");
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,50,knn,0,none,,,,,,," + gap2 + ",no keypoints in frame 0003\n"),
+  EXPECT_NE(readText(out + "/results.csv").find("narf,shot,50,bow,none,knn,0,none,,,,,,," + gap2 + ",no keypoints in frame 0003\n"),
             std::string::npos);
 
   // a missing report without a gap is a failure: listed, exit 1, the tables still written
@@ -322,4 +323,75 @@ TEST(GridReport, WritesResultsCsvLast) {
     EXPECT_NE(res.exit_code, 0) << sibling << "\n" << res.output;
     EXPECT_FALSE(std::filesystem::exists(out + "/results.csv")) << "results.csv written before " << sibling;
   }
+}
+
+TEST(GridReport, EncodingsPyramidsAndFusedFeatures) {
+  // issue 21: a vlad run, a pyramid run and a fused feature beside the paper's bow runs,
+  // a global run and a gap in the enc-/pyr- layout; the command line end to end
+  TempDir d("grid-enc");
+  const std::string runs = d / "work/runs/demo";
+  auto put = [&](const std::string& rel, json run, double acc, double bal, std::optional<double> cv) {
+    std::filesystem::create_directories(runs + "/" + rel);
+    json j = {{"semloc_report", 1}, {"run", run}, {"accuracy", acc}, {"balanced_accuracy", bal}, {"n_frames", 60}};
+    if (cv) j["provenance"] = {{"params", {{"fit_info", {{"cv_accuracy", *cv}, {"cv", {{"split", "blocks"}}}}}}}};
+    writeText(runs + "/" + rel + "/report.json", j.dump());
+    return runs + "/" + rel + "/report.json";
+  };
+  auto rec = [](const std::string& feat, int k, const std::string& enc, const std::string& pyr) {
+    json r = runInfo("us", feat, k, "svm");
+    if (enc != "bow") r["encoding"] = enc;
+    if (pyr != "none") r["pyramid"] = pyr;
+    return r;
+  };
+  std::vector<std::string> files = {
+      put("us/fpfh/dict-train-k25/svm/report-test", rec("fpfh", 25, "bow", "none"), 0.60, 0.50, 0.72),
+      put("us/fpfh/dict-train-k50/svm/report-test", rec("fpfh", 50, "bow", "none"), 0.70, 0.60, 0.70),
+      put("us/fpfh/dict-train-k50/enc-vlad/svm/report-test", rec("fpfh", 50, "vlad", "none"), 0.66, 0.58, 0.80),
+      put("us/fpfh/dict-train-k50/pyr-spm/svm/report-test", rec("fpfh", 50, "bow", "spm"), 0.75, 0.68, 0.74),
+      put("us/pfhrgb+shotcolor/dict-train-k50/svm/report-test", rec("pfhrgb+shotcolor", 50, "bow", "none"), 0.71,
+          0.61, 0.77),
+      put("global/esf/fit-train/svm/report-test", runInfo("none", "esf", 0, "svm"), 0.50, 0.40, std::nullopt)};
+  std::filesystem::create_directories(runs + "/us/fpfh/dict-train-k100/enc-fisher");
+  writeText(runs + "/us/fpfh/dict-train-k100/enc-fisher/histograms-test.h5.gap", "fisher: a singular covariance\n");
+  const std::string gap = runs + "/us/fpfh/dict-train-k100/enc-fisher/pyr-spm+depth/svm/report-test/report.json";
+  files.push_back(gap);
+  const std::string out = d / "out";
+  const auto r = run(bin("grid-report") + " --gaps --runs-dir '" + runs + "' --out-dir '" + out + "'" + joined(files));
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("fig5-encodings.svg"), std::string::npos) << r.output;
+  const auto csv = lines(readText(out + "/results.csv"));
+  ASSERT_EQ(csv.size(), 8u);
+  EXPECT_EQ(csv[0], "detector,feature,k,encoding,pyramid,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,"
+                    "n_frames,cv_accuracy,cv_split,report,gap");
+  EXPECT_EQ(csv[3], "us,fpfh,50,bow,spm,svm,0,none,0.750000,0.680000,,60,0.740000,blocks," + files[3] + ",");
+  EXPECT_EQ(csv[4], "us,fpfh,50,vlad,none,svm,0,none,0.660000,0.580000,,60,0.800000,blocks," + files[2] + ",");
+  EXPECT_EQ(csv[5], "us,fpfh,100,fisher,spm+depth,svm,0,none,,,,,,," + gap + ",fisher: a singular covariance");
+  EXPECT_EQ(csv[6], "us,pfhrgb+shotcolor,50,bow,none,svm,0,none,0.710000,0.610000,,60,0.770000,blocks," + files[4] + ",");
+  EXPECT_EQ(csv[7], "none,esf,0,global,none,svm,1,none,0.500000,0.400000,,60,,," + files[5] + ",");
+  const std::string md = readText(out + "/results.md");
+  EXPECT_NE(md.find("| us | fpfh | 100 | fisher | spm+depth | svm | \xE2\x80\x94 (fisher: a singular covariance) |"),
+            std::string::npos)
+      << md;
+  // us x fpfh: bow at K = 25 by CV (0.72 > 0.70; the test prefers 50) beside vlad by CV (0.80; the
+  // test prefers spm)
+  EXPECT_NE(md.find("| us | fpfh | K = 25 (CV 0.7200) | 0.5000 | 0.6000 | \xE2\x80\x93 | \xE2\x80\x93 | "
+                    "K = 50, vlad, no pyramid (CV 0.8000) | 0.5800 | 0.6600 | +8.0 | +6.0 | "
+                    "K = 50, bow, pyramid spm: 0.6800 balanced |"),
+            std::string::npos)
+      << md;
+  // the fused feature's row: bow only, nothing new beside it
+  EXPECT_NE(md.find("| us | pfhrgb+shotcolor | K = 50 (CV 0.7700) | 0.6100 | 0.7100 | \xE2\x80\x93 | \xE2\x80\x93 | "
+                    "\xE2\x80\x93 (no run) |"),
+            std::string::npos)
+      << md;
+  // the grid's best new run by CV is vlad (0.80), not the fused feature (0.77) nor spm (0.74)
+  EXPECT_NE(md.find("by training-CV accuracy (3 of 3 runs have one): us, fpfh, K = 50, vlad, no pyramid, svm"),
+            std::string::npos)
+      << md;
+  EXPECT_EQ(xmlProblem(readText(out + "/fig5.svg")), "");
+  EXPECT_EQ(readText(out + "/fig5.svg").find("pfhrgb+shotcolor"), std::string::npos) << "the paper's figure";
+  const std::string fe = readText(out + "/fig5-encodings.svg");
+  EXPECT_EQ(xmlProblem(fe), "");
+  EXPECT_NE(fe.find(">pfhrgb+shotcolor (bow)</text>"), std::string::npos);
+  EXPECT_NE(fe.find(">fpfh (vlad)</text>"), std::string::npos);
 }

@@ -5,7 +5,9 @@
 //
 // Reads score's report.json files (each must carry its "run" record,
 // semloc/run_info.hpp) and writes DIR/results.csv, DIR/results.md and
-// DIR/fig5.svg (results.csv, the file Make tracks, last). The tables and the
+// DIR/fig5.svg (the paper's configuration), with DIR/fig5-encodings.svg when
+// the grid has runs of other encodings, pyramids or fused features
+// (results.csv, the file Make tracks, last). The tables and the
 // figure are semloc/grid_report.hpp (core/report); this is its command line.
 //
 // Gaps: with --missing-ok or --gaps, a report that does not exist is looked up
@@ -87,7 +89,9 @@ int main(int argc, char** argv) {
     const semloc::Grid g = semloc::collectGrid(files, missing_ok, runs_dir);
     semloc::writeGrid(out_dir, g, title);
     const std::filesystem::path d(out_dir);
+    const bool encodings = std::filesystem::exists(d / "fig5-encodings.svg");
     cli.report("wrote " + (d / "results.md").string() + ", " + (d / "fig5.svg").string() + ", " +
+               (encodings ? (d / "fig5-encodings.svg").string() + ", " : std::string()) +
                (d / "results.csv").string() + " from " + std::to_string(g.runs.size()) + " reports" +
                (g.gaps.empty() ? "" : ", " + std::to_string(g.gaps.size()) + " gaps") +
                (g.missing.empty() ? "" : ", " + std::to_string(g.missing.size()) + " runs not computed"));

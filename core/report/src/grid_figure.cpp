@@ -1,4 +1,5 @@
-// fig5.svg of the grid report (semloc/grid_report.hpp): accuracy against K.
+// fig5.svg of the grid report (semloc/grid_report.hpp): accuracy against K, the
+// paper's Fig. 5.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -90,7 +91,12 @@ std::string fig5(const std::vector<Entry>& es, const std::string& title) {
   const std::size_t ncols = std::max<std::size_t>(1, classifiers.size());
   const double width = ox * 2 + cw * static_cast<double>(ncols);
   const std::size_t n_legend = nf + glabels.size();
-  const std::size_t per_line = std::max<std::size_t>(1, static_cast<std::size_t>((width - 40) / 170));
+  // a legend entry: 170 px, or more for long labels (about 7 px a character at 12 px)
+  std::size_t longest = 0;
+  for (const auto& f : features) longest = std::max(longest, f.size());
+  for (const auto& l : glabels) longest = std::max(longest, l.size() + 9);  // " (global)"
+  const double item_w = std::max(170.0, 46.0 + 7.0 * static_cast<double>(longest));
+  const std::size_t per_line = std::max<std::size_t>(1, static_cast<std::size_t>((width - 40) / item_w));
   const double legend_h = 30 + 20.0 * static_cast<double>((n_legend + per_line - 1) / per_line);
   const double height = oy + chh * static_cast<double>(detectors.size()) + legend_h;
 
@@ -159,7 +165,7 @@ std::string fig5(const std::vector<Entry>& es, const std::string& title) {
   const double ly = oy + chh * static_cast<double>(detectors.size()) + 10;
   svg.rect(ox, ly, width - 2 * ox, legend_h - 16, "#fafafa", "#cccccc", 0.8);
   for (std::size_t i = 0; i < n_legend; ++i) {
-    const double lx = ox + 14 + 170.0 * static_cast<double>(i % per_line);
+    const double lx = ox + 14 + item_w * static_cast<double>(i % per_line);
     const double yy = ly + 20 + 20.0 * static_cast<double>(i / per_line);
     if (i < nf) {
       svg.line(lx, yy, lx + 30, yy, semloc::paletteColour(i), 1.8);
@@ -176,6 +182,32 @@ std::string fig5(const std::vector<Entry>& es, const std::string& title) {
 
 }  // namespace
 
-std::string gridFigure(const Grid& g, const std::string& title) { return fig5(g.runs, title); }
+// The paper's figure on the paper's configuration: bow, no pyramid, one feature
+// (and the global descriptors' reference lines); the other encodings, pyramids
+// and fusions are in results.md.
+std::string gridFigure(const Grid& g, const std::string& title) {
+  std::vector<Entry> paper;
+  for (const auto& e : g.runs)
+    if (e.global || (e.encoding == "bow" && e.pyramid == "none" && e.feature.find('+') == std::string::npos))
+      paper.push_back(e);
+  return fig5(paper, title);
+}
+
+// The same figure with one line per feature x encoding x pyramid, the paper's
+// configuration among them, when the grid has a run of another encoding, a
+// pyramid or a fused feature.
+std::string gridFigureEncodings(const Grid& g, const std::string& title) {
+  bool any_new = false;
+  std::vector<Entry> series;
+  for (auto e : g.runs) {
+    if (!e.global) {
+      const bool paper = e.encoding == "bow" && e.pyramid == "none";
+      any_new = any_new || !paper || e.feature.find('+') != std::string::npos;
+      e.feature += " (" + e.encoding + (e.pyramid == "none" ? std::string() : ", " + e.pyramid) + ")";
+    }
+    series.push_back(std::move(e));
+  }
+  return any_new ? fig5(series, title) : std::string();
+}
 
 }  // namespace semloc

@@ -51,18 +51,42 @@ std::string trimmed(const std::string& s) {
   return s.substr(b, s.find_last_not_of(" \t\r\n") - b + 1);
 }
 
+/// `first` (the default), then the others by name.
+bool defaultFirstLess(const std::string& a, const std::string& b, const char* first) {
+  if (a == b) return false;
+  if (a == first) return true;
+  if (b == first) return false;
+  return a < b;
+}
+
 bool entryLess(const Entry& a, const Entry& b) {
   if (a.global != b.global) return !a.global;  // local results first
   if (a.detector != b.detector) return a.detector < b.detector;
   if (a.feature != b.feature) return a.feature < b.feature;
   if (a.k != b.k) return a.k < b.k;
+  if (a.encoding != b.encoding) return defaultFirstLess(a.encoding, b.encoding, "bow");
+  if (a.pyramid != b.pyramid) return defaultFirstLess(a.pyramid, b.pyramid, "none");
   if (a.classifier != b.classifier) return classifierLess(a.classifier, b.classifier);
   return a.smooth != b.smooth && (a.smooth == "none" || (b.smooth != "none" && a.smooth < b.smooth));
 }
 
 /// The cell of a run whatever its smoothing.
-using CellKey = std::tuple<bool, std::string, std::string, long long, std::string>;
-CellKey cellKey(const Entry& e) { return {e.global, e.detector, e.feature, e.k, e.classifier}; }
+using CellKey = std::tuple<bool, std::string, std::string, long long, std::string, std::string, std::string>;
+CellKey cellKey(const Entry& e) {
+  return {e.global, e.detector, e.feature, e.k, e.encoding, e.pyramid, e.classifier};
+}
+
+/// A fused feature: a '+' list of features, one histogram (or descriptor) each, concatenated.
+bool fused(const Entry& e) { return e.feature.find('+') != std::string::npos; }
+/// Neither the paper's encoding (bow) nor its layout (no pyramid) nor one feature:
+/// a run of issue 21's new dimensions. Global descriptors are neither new nor BoW.
+bool isNew(const Entry& e) { return !e.global && (e.encoding != "bow" || e.pyramid != "none" || fused(e)); }
+/// Whether the tables need the Encoding and Pyramid columns: some cell is not bow / none.
+bool anyOtherEncoding(const std::vector<Entry>& es) {
+  for (const auto& e : es)
+    if (!e.global && (e.encoding != "bow" || e.pyramid != "none")) return true;
+  return false;
+}
 
 std::string fixed(double v, int d = 4) {
   char buf[64];
@@ -91,13 +115,20 @@ std::string mdCell(const std::string& s) {
 
 std::string kText(const Entry& e) { return e.global ? "global" : std::to_string(e.k); }
 
+/// ", vlad, pyramid spm" for a run that is not bow / none, "" for one that is.
+std::string encodingText(const Entry& e) {
+  if (e.global || (e.encoding == "bow" && e.pyramid == "none")) return "";
+  return ", " + e.encoding + ", " + (e.pyramid == "none" ? std::string("no pyramid") : "pyramid " + e.pyramid);
+}
+
 std::string resultsCsv(const std::vector<Entry>& es) {
   std::string s =
-      "detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,cv_accuracy,"
-      "cv_split,report,gap\n";
+      "detector,feature,k,encoding,pyramid,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,"
+      "cv_accuracy,cv_split,report,gap\n";
   for (const auto& e : es) {
-    s += csvField(e.detector) + "," + csvField(e.feature) + "," + std::to_string(e.k) + "," +
-         csvField(e.classifier) + "," + (e.global ? "1" : "0") + "," + csvField(e.smooth) + ",";
+    s += csvField(e.detector) + "," + csvField(e.feature) + "," + std::to_string(e.k) + "," + csvField(e.encoding) +
+         "," + csvField(e.pyramid) + "," + csvField(e.classifier) + "," + (e.global ? "1" : "0") + "," +
+         csvField(e.smooth) + ",";
     if (e.gap)
       s += ",,,,,," + csvField(e.file) + "," + csvField(*e.gap) + "\n";
     else
@@ -110,7 +141,8 @@ std::string resultsCsv(const std::vector<Entry>& es) {
 }
 
 std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>& es, const std::string& title,
-                      const std::vector<std::string>& missing, const std::vector<Entry>& smoothed) {
+                      const std::vector<std::string>& missing, const std::vector<Entry>& smoothed,
+                      const std::string& comparison) {
   // the smoothed runs, by cell and method
   std::set<std::string> method_set;
   std::map<CellKey, std::map<std::string, const Entry*>> sm;
@@ -133,8 +165,12 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
     for (const auto& m : missing) s += "- `" + m + "`\n";
     s += "\n";
   }
-  s += "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |";
-  std::string rule = "|---|---|---:|---|---:|---:|";
+  // the Encoding and Pyramid columns only when some cell needs them: a grid of
+  // the paper's configuration keeps the paper's table
+  const bool enc_cols = anyOtherEncoding(cells);
+  s += enc_cols ? "| Detector | Feature | K | Encoding | Pyramid | Classifier | Accuracy | Balanced accuracy |"
+                : "| Detector | Feature | K | Classifier | Accuracy | Balanced accuracy |";
+  std::string rule = enc_cols ? "|---|---|---:|---|---|---|---:|---:|" : "|---|---|---:|---|---:|---:|";
   for (const auto& m : methods) {
     s += " Accuracy (" + mdCell(m) + ") | Balanced (" + mdCell(m) + ") |";
     rule += "---:|---:|";
@@ -146,7 +182,8 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
   s += "\n" + rule + "\n";
   for (const auto& e : cells) {
     s += "| " + mdCell(e.detector) + " | " + mdCell(e.feature) + " | " + kText(e) + " | " +
-         mdCell(e.classifier) + " | " +
+         (enc_cols ? mdCell(e.encoding) + " | " + mdCell(e.pyramid) + " | " : std::string()) + mdCell(e.classifier) +
+         " | " +
          (e.gap ? std::string(kEmDash) + " (" + mdCell(*e.gap) + ")" : fixed(e.accuracy)) + " | " +
          (e.balanced && !e.gap ? fixed(*e.balanced) : kDash) + " |";
     for (const auto& m : methods) {
@@ -222,14 +259,15 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
     return a.accuracy < b.accuracy;
   });
   s += "\nBest accuracy: " + fixed(best->accuracy) + " (" + best->detector + ", " + best->feature +
-       ", K = " + kText(*best) + ", " + best->classifier + ")\n";
+       ", K = " + kText(*best) + encodingText(*best) + ", " + best->classifier + ")\n";
+  s += comparison;
 
   // SVM vs kNN per (detector, feature, K)
   struct Pair { std::optional<double> svm, knn; bool global = false; };
-  std::map<std::tuple<bool, std::string, std::string, long long>, Pair> pairs;
+  std::map<std::tuple<bool, std::string, std::string, long long, std::string, std::string>, Pair> pairs;
   for (const auto& e : es) {
     if (e.classifier != "svm" && e.classifier != "knn") continue;
-    auto& p = pairs[{e.global, e.detector, e.feature, e.k}];
+    auto& p = pairs[{e.global, e.detector, e.feature, e.k, e.encoding, e.pyramid}];
     p.global = e.global;
     (e.classifier == "svm" ? p.svm : p.knn) = e.accuracy;
   }
@@ -238,13 +276,16 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
     s += "No svm or knn results.\n";
     return s;
   }
-  s += "| Detector | Feature | K | SVM accuracy | kNN accuracy | SVM - kNN | SVM >= kNN |\n"
-       "|---|---|---:|---:|---:|---:|---|\n";
+  s += enc_cols ? "| Detector | Feature | K | Encoding | Pyramid | SVM accuracy | kNN accuracy | SVM - kNN | "
+                  "SVM >= kNN |\n|---|---|---:|---|---|---:|---:|---:|---|\n"
+                : "| Detector | Feature | K | SVM accuracy | kNN accuracy | SVM - kNN | SVM >= kNN |\n"
+                  "|---|---|---:|---:|---:|---:|---|\n";
   int both = 0, svm_wins = 0;
   for (const auto& [key, p] : pairs) {
-    const auto& [global, det, feat, k] = key;
-    s += "| " + mdCell(det) + " | " + mdCell(feat) + " | " + (global ? "global" : std::to_string(k)) +
-         " | " + (p.svm ? fixed(*p.svm) : kDash) + " | " + (p.knn ? fixed(*p.knn) : kDash) + " | ";
+    const auto& [global, det, feat, k, enc, pyr] = key;
+    s += "| " + mdCell(det) + " | " + mdCell(feat) + " | " + (global ? "global" : std::to_string(k)) + " | " +
+         (enc_cols ? mdCell(enc) + " | " + mdCell(pyr) + " | " : std::string()) + (p.svm ? fixed(*p.svm) : kDash) +
+         " | " + (p.knn ? fixed(*p.knn) : kDash) + " | ";
     if (p.svm && p.knn) {
       ++both;
       const bool yes = *p.svm >= *p.knn;
@@ -279,6 +320,8 @@ GridEntry gridEntryFromJson(const Json& j, const std::string& file) {
   e.classifier = run.classifier;
   e.smooth = run.smoothing();
   e.global = e.k == 0 || lower(e.feature) == "esf";
+  e.encoding = e.global ? "global" : run.encodingName();
+  e.pyramid = run.pyramidName();
   if (e.detector.empty()) {  // "detector": "" (the pipeline writes "none")
     if (!e.global) fail(file, "run.detector is missing (only global descriptors go without one)");
     e.detector = "none";
@@ -380,15 +423,32 @@ GridEntry gapEntry(const std::string& file, const std::string& cause) {
     parts.erase(parts.end() - 3);
   }
   e.smooth = smooth;
+  // [enc-<encoding>/][pyr-<pyramid>/] between the dictionary and the classifier
+  auto segment = [&](const char* prefix, std::string& out) {
+    const std::string pre(prefix);
+    if (parts.size() >= 4 && parts[parts.size() - 4].size() > pre.size() &&
+        parts[parts.size() - 4].rfind(pre, 0) == 0) {
+      out = parts[parts.size() - 4].substr(pre.size());
+      parts.erase(parts.end() - 4);
+      return true;
+    }
+    return false;
+  };
+  std::string encoding = "bow", pyramid = "none";
+  const bool has_pyr = segment("pyr-", pyramid);  // nearer the classifier: first
+  const bool layout = segment("enc-", encoding) || has_pyr;
+  e.encoding = encoding;
+  e.pyramid = pyramid;
   const std::size_t n = parts.size();
   if (n >= 6 && parts[n - 2].rfind("report-", 0) == 0) {
     e.classifier = parts[n - 3];
     const std::string& fit = parts[n - 4];
     e.feature = parts[n - 5];
     const auto kpos = fit.rfind("-k");
-    if (fit.rfind("fit-", 0) == 0 && parts[n - 6] == "global") {
+    if (!layout && fit.rfind("fit-", 0) == 0 && parts[n - 6] == "global") {  // global runs have no enc-/pyr-
       e.global = true;
       e.detector = "none";
+      e.encoding = "global";
       return e;
     }
     if (fit.rfind("dict-", 0) == 0 && kpos != std::string::npos) {
@@ -396,6 +456,7 @@ GridEntry gapEntry(const std::string& file, const std::string& cause) {
         e.k = std::stoll(fit.substr(kpos + 2));
         e.detector = parts[n - 6];
         e.global = lower(e.feature) == "esf";
+        if (e.global) e.encoding = "global";
         return e;
       } catch (const std::exception&) {
       }
@@ -443,10 +504,9 @@ Grid collectGrid(const std::vector<std::string>& files, bool missing_ok, const s
   std::sort(cells.begin(), cells.end(), entryLess);
   for (std::size_t i = 1; i < cells.size(); ++i) {
     const Entry &a = cells[i - 1], &b = cells[i];
-    if (a.global == b.global && a.detector == b.detector && a.feature == b.feature && a.k == b.k &&
-        a.classifier == b.classifier)
+    if (cellKey(a) == cellKey(b))
       fail(b.file, "same run (" + b.detector + ", " + b.feature + ", k = " + std::to_string(b.k) +
-                       ", " + b.classifier + ") as " + a.file);
+                       encodingText(b) + ", " + b.classifier + ") as " + a.file);
   }
   return g;
 }
@@ -459,7 +519,149 @@ std::string gridResultsCsv(const Grid& g) {
 }
 
 std::string gridResultsMd(const Grid& g, const std::string& title) {
-  return resultsMd(g.cells, g.runs, title, g.missing, g.smoothed);
+  return resultsMd(g.cells, g.runs, title, g.missing, g.smoothed, gridComparisonMd(g));
+}
+
+namespace {
+
+/// What a run is ranked by on the test sequence (the oracle only): balanced
+/// accuracy, accuracy when the report has none.
+double testScore(const Entry& e) { return e.balanced.value_or(e.accuracy); }
+
+/// The choice among `cands` (unsmoothed runs, no gaps) by the training data
+/// only: the highest cv_accuracy among those that have one (ties: the larger
+/// K, then the first in table order); when none has one, the largest K (ties:
+/// the first in table order). `how` says which rule chose.
+const Entry* chooseByTraining(const std::vector<const Entry*>& cands, std::string& how) {
+  const Entry* best = nullptr;
+  for (const Entry* e : cands)
+    if (e->cv_accuracy && (!best || *e->cv_accuracy > *best->cv_accuracy ||
+                           (*e->cv_accuracy == *best->cv_accuracy && e->k > best->k)))
+      best = e;
+  if (best) {
+    how = "CV " + fixed(*best->cv_accuracy);
+    return best;
+  }
+  for (const Entry* e : cands)
+    if (!best || e->k > best->k) best = e;
+  how = "largest K, no CV";
+  return best;
+}
+
+/// The test-best of `cands` (for reference only; never a choice).
+const Entry* oracle(const std::vector<const Entry*>& cands) {
+  const Entry* best = nullptr;
+  for (const Entry* e : cands)
+    if (!best || testScore(*e) > testScore(*best)) best = e;
+  return best;
+}
+
+std::string balancedText(const Entry* e) { return e && e->balanced ? fixed(*e->balanced) : std::string(kDash); }
+std::string accuracyText(const Entry* e) { return e ? fixed(e->accuracy) : std::string(kDash); }
+
+/// "+3.2": b - a in points (percent), "–" when one is missing.
+std::string points(std::optional<double> a, std::optional<double> b) {
+  if (!a || !b) return kDash;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%+.1f", 100.0 * (*b - *a));
+  return buf;
+}
+
+/// "K = 100, vlad, pyramid spm" (the classifier is svm in the table).
+std::string configText(const Entry& e) {
+  return "K = " + std::to_string(e.k) + ", " + e.encoding + ", " +
+         (e.pyramid == "none" ? std::string("no pyramid") : "pyramid " + e.pyramid);
+}
+
+/// "us, fpfh, K = 25, bow, no pyramid, svm: balanced 0.6000, accuracy 0.7000"
+std::string runText(const Entry& e) {
+  return e.detector + ", " + e.feature + ", " + configText(e) + ", " + e.classifier + ": balanced " +
+         balancedText(&e) + ", accuracy " + fixed(e.accuracy);
+}
+
+}  // namespace
+
+std::string gridComparisonMd(const Grid& g) {
+  const std::vector<Entry>& es = g.runs;
+  if (std::none_of(es.begin(), es.end(), isNew)) return "";
+  // the rows: every detector x feature with an svm run (a fusion is a feature of its own)
+  std::map<std::pair<std::string, std::string>, std::pair<std::vector<const Entry*>, std::vector<const Entry*>>> rows;
+  for (const auto& e : es) {
+    if (e.global || e.classifier != "svm") continue;
+    auto& row = rows[{e.detector, e.feature}];
+    (e.encoding == "bow" && e.pyramid == "none" ? row.first : row.second).push_back(&e);
+  }
+  std::string s =
+      "\n## The paper's configuration beside the best new one\n\n"
+      "Per detector x feature (a fused feature is a row of its own), svm, unsmoothed. Left: the paper's "
+      "configuration (bow, no pyramid; on a fused feature's row, the fused descriptors under it) at the K of the "
+      "highest training-CV accuracy (ties: the larger K; without any CV accuracy: the largest K), and at K = 200. "
+      "Right: the best run with another encoding or pyramid, chosen the same way among all its K, encodings and "
+      "pyramids (only the runs that have a CV accuracy compete when one does; without any: the largest K, then "
+      "the first in table order). Nothing here is chosen by the test sequence except the last column, the "
+      "test-best new run, shown for reference only. Differences: new - paper, in points of test balanced accuracy "
+      "and accuracy.\n\n"
+      "| Detector | Feature | Paper: K (chosen by) | Balanced | Accuracy | Paper at K = 200: balanced | Accuracy | "
+      "Best new (chosen by) | Balanced | Accuracy | \xCE\x94 balanced (points) | \xCE\x94 accuracy (points) | "
+      "Oracle (test-chosen, for reference) |\n"
+      "|---|---|---|---:|---:|---:|---:|---|---:|---:|---:|---:|---|\n";
+  for (const auto& [key, row] : rows) {
+    const auto& [paper, fresh] = row;
+    std::string how_p, how_n;
+    const Entry* p = paper.empty() ? nullptr : chooseByTraining(paper, how_p);
+    const Entry* n = fresh.empty() ? nullptr : chooseByTraining(fresh, how_n);
+    const Entry* p200 = nullptr;
+    for (const Entry* e : paper)
+      if (e->k == 200) p200 = e;
+    const Entry* o = oracle(fresh);
+    s += "| " + mdCell(key.first) + " | " + mdCell(key.second) + " | " +
+         (p ? "K = " + std::to_string(p->k) + " (" + how_p + ")" : std::string(kDash) + " (no run)") + " | " +
+         balancedText(p) + " | " + accuracyText(p) + " | " + balancedText(p200) + " | " + accuracyText(p200) +
+         " | " + (n ? mdCell(configText(*n)) + " (" + how_n + ")" : std::string(kDash) + " (no run)") + " | " +
+         balancedText(n) + " | " + accuracyText(n) + " | " +
+         points(p ? p->balanced : std::nullopt, n ? n->balanced : std::nullopt) + " | " +
+         points(p ? std::optional<double>(p->accuracy) : std::nullopt,
+                n ? std::optional<double>(n->accuracy) : std::nullopt) +
+         " | " + (o ? mdCell(configText(*o)) + ": " + balancedText(o) + " balanced" : std::string(kDash)) + " |\n";
+  }
+
+  // the whole grid: any detector x feature x K x classifier, unsmoothed
+  std::vector<const Entry*> bow, fresh;
+  for (const auto& e : es) {
+    if (e.global) continue;
+    (isNew(e) ? fresh : bow).push_back(&e);
+  }
+  auto line = [&](const char* what, const std::vector<const Entry*>& cands) -> std::pair<std::string, const Entry*> {
+    if (cands.empty()) return {std::string("\n") + what + ": no run.\n", nullptr};
+    std::vector<const Entry*> with_cv;
+    for (const Entry* e : cands)
+      if (e->cv_accuracy) with_cv.push_back(e);
+    const Entry* o = oracle(cands);
+    std::string t = std::string("\n") + what + ", ";
+    const Entry* c = nullptr;
+    if (with_cv.empty()) {
+      t += "by training-CV accuracy: none of its " + std::to_string(cands.size()) + " runs has one.";
+    } else {
+      std::string how;
+      c = chooseByTraining(with_cv, how);
+      t += "by training-CV accuracy (" + std::to_string(with_cv.size()) + " of " + std::to_string(cands.size()) +
+           " runs have one): " + runText(*c) + " (" + how + ").";
+    }
+    t += " Oracle (test-chosen, for reference): " + runText(*o) + ".\n";
+    return {t, c};
+  };
+  const auto [bow_text, bow_best] =
+      line("Best hard-BoW cell of the grid (one feature, bow, no pyramid, unsmoothed; any detector, K, classifier)",
+           bow);
+  const auto [new_text, new_best] = line(
+      "Best new run of the grid (another encoding, a pyramid or a fused feature; unsmoothed; any detector, K, "
+      "classifier)",
+      fresh);
+  s += bow_text + new_text;
+  if (bow_best && new_best)
+    s += "Best new - best hard-BoW (both chosen by training CV): " + points(bow_best->balanced, new_best->balanced) +
+         " points balanced accuracy, " + points(bow_best->accuracy, new_best->accuracy) + " points accuracy.\n";
+  return s;
 }
 
 void writeGrid(const std::string& out_dir, const Grid& g, const std::string& title) {
@@ -471,6 +673,13 @@ void writeGrid(const std::string& out_dir, const Grid& g, const std::string& tit
   // it newer than a missing results.md or fig5.svg
   writeFileAtomic((d / "results.md").string(), gridResultsMd(g, title));
   writeFileAtomic((d / "fig5.svg").string(), gridFigure(g, title));
+  const std::string encodings = gridFigureEncodings(g, title);
+  const fs::path fe = d / "fig5-encodings.svg";
+  if (!encodings.empty()) {
+    writeFileAtomic(fe.string(), encodings);
+  } else if (fs::remove(fe, ec); ec) {  // a previous grid's: it would not be this grid's figure
+    fail(fe.string(), "cannot remove the previous grid's figure: " + ec.message());
+  }
   writeFileAtomic((d / "results.csv").string(), gridResultsCsv(g));
 }
 }  // namespace semloc

@@ -1,19 +1,30 @@
 #pragma once
 // The grid report: score's report.json files of the detector x feature x K x
-// classifier grid gathered into one table and one figure (tools/grid-report is
-// its command line; docs/pipeline.md).
+// encoding x pyramid x classifier grid gathered into tables and one figure
+// (tools/grid-report is its command line; docs/pipeline.md).
 //
-//   results.csv  detector,feature,k,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,
-//                cv_accuracy,cv_split,report,gap (one row per report)
-//   results.md   the table of the unsmoothed runs, with one more column group per
-//                smoothing method (run.smooth: hmm, window) and the CV accuracy of the
-//                model's parameter search; then smoothing gains, CV vs test, SVM vs kNN
-//   fig5.svg     accuracy against K, one line per feature, one panel per
-//                detector (rows) x classifier (columns: svm, knn, others);
-//                global descriptors (k = 0 or feature "esf") as dashed
-//                horizontal lines in every panel of their classifier.
-// Rows are sorted (detector, feature, k, classifier with svm before knn), so the
-// output does not depend on the order of the inputs.
+//   results.csv  detector,feature,k,encoding,pyramid,classifier,global,smooth,accuracy,balanced_accuracy,
+//                macro_f1,n_frames,cv_accuracy,cv_split,report,gap (one row per report; encoding "bow" and
+//                pyramid "none" for a report whose run record has neither, "global"/"none" for a
+//                global descriptor)
+//   results.md   the table of the unsmoothed runs (Encoding and Pyramid columns when some
+//                run is not bow / none), with one more column group per smoothing method
+//                (run.smooth: hmm, window) and the CV accuracy of the model's parameter
+//                search; then smoothing gains, CV vs test, best accuracy; when the grid
+//                has a run with another encoding, a pyramid or a fused feature ('+' list),
+//                "The paper's configuration beside the best new one" (chosen by the
+//                training CV accuracy, never by the test sequence: gridComparisonMd);
+//                then SVM vs kNN
+//   fig5.svg     the paper's figure, on the paper's configuration (bow, no pyramid,
+//                single features): accuracy against K, one line per feature, one panel
+//                per detector (rows) x classifier (columns: svm, knn, others); global
+//                descriptors (k = 0 or feature "esf") as dashed horizontal lines in every
+//                panel of their classifier.
+//   fig5-encodings.svg  (only when the grid has a new run) the same, one line per
+//                feature x encoding x pyramid.
+// Rows are sorted (detector, feature, k, encoding with bow first, pyramid with
+// none first, classifier with svm before knn), so the output does not depend on
+// the order of the inputs.
 //
 // A report's run (its cell) is its "run" record (semloc/run_info.hpp), read
 // through RunInfo::fromJson; its path only says where the file is.
@@ -37,6 +48,8 @@ namespace semloc {
 struct GridEntry {
   std::string file, detector, feature, classifier;
   long long k = 0;
+  std::string encoding = "bow";  // run.encoding ("global" for a global descriptor)
+  std::string pyramid = "none";  // run.pyramid
   bool global = false;
   double accuracy = 0.0;
   std::optional<double> balanced, macro_f1;
@@ -63,10 +76,12 @@ GridEntry readGridEntry(const std::string& file);
 std::optional<std::string> gapCause(const std::string& report, const std::string& runs_dir);
 
 /// The cell of a report Makefile.pipeline did not manage to write, from its
-/// path (docs/pipeline.md): <det>/<feat>/dict-<train>-k<K>/<cls>/report-<test>/report.json
-/// or global/<feat>/fit-<train>/<cls>/report-<test>/report.json, with
-/// smooth-<method>/ before report-<test>/ for smoothed runs; any other path is
-/// a cell of its own (detector "?", feature = the path). `gap` is set to `cause`.
+/// path (docs/pipeline.md):
+///   <det>/<feat>/dict-<train>-k<K>/[enc-<encoding>/][pyr-<pyramid>/]<cls>/report-<test>/report.json
+/// (no enc-: bow, no pyr-: none; <feat> may be a fusion, "pfhrgb+shotcolor") or
+/// global/<feat>/fit-<train>/<cls>/report-<test>/report.json (encoding "global"),
+/// with smooth-<method>/ before report-<test>/ for smoothed runs; any other path
+/// is a cell of its own (detector "?", feature = the path). `gap` is set to `cause`.
 GridEntry gapEntry(const std::string& report, const std::string& cause);
 
 /// svm, knn, then the others by name: the order of the classifier columns.
@@ -88,10 +103,24 @@ Grid collectGrid(const std::vector<std::string>& reports, bool missing_ok, const
 
 std::string gridResultsCsv(const Grid& g);
 std::string gridResultsMd(const Grid& g, const std::string& title);
-/// fig5.svg (semloc/svgplot.hpp), from the unsmoothed reports.
+/// The section "The paper's configuration beside the best new one" of
+/// results.md ("" when every run is bow, no pyramid, single feature): per
+/// detector x feature, the svm runs with bow and no pyramid at the K of the
+/// best training-CV accuracy (and at K = 200) beside the best svm run with
+/// another encoding or pyramid, chosen by training-CV accuracy; then the best
+/// hard-BoW cell and the best new run of the grid. The test-best is shown only
+/// as "oracle (test-chosen, for reference)". The rules: docs/pipeline.md.
+std::string gridComparisonMd(const Grid& g);
+/// fig5.svg (semloc/svgplot.hpp), from the unsmoothed reports of the paper's
+/// configuration (bow, no pyramid, one feature) and the global descriptors.
 std::string gridFigure(const Grid& g, const std::string& title);
+/// fig5-encodings.svg: the same figure with one line per feature x encoding x
+/// pyramid ("fpfh (vlad, spm)"; the paper's "fpfh (bow)" among them); "" when
+/// the grid has no run with another encoding, a pyramid or a fused feature.
+std::string gridFigureEncodings(const Grid& g, const std::string& title);
 
-/// Writes out_dir/results.md, fig5.svg and then results.csv, Make's target
+/// Writes out_dir/results.md, fig5.svg, fig5-encodings.svg (when the grid has
+/// new runs; else a stale one is removed) and then results.csv, Make's target
 /// (each atomically; out_dir is created): an interruption never leaves
 /// results.csv newer than a missing results.md or fig5.svg.
 void writeGrid(const std::string& out_dir, const Grid& g, const std::string& title);
