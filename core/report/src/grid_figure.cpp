@@ -184,7 +184,7 @@ std::string fig5(const std::vector<Entry>& es, const std::string& title) {
 
 // The paper's figure on the paper's configuration: bow, no pyramid, one feature
 // (and the global descriptors' reference lines); the other encodings, pyramids
-// and fusions are in results.md.
+// and fusions are in results.md and fig5-encodings.svg.
 std::string gridFigure(const Grid& g, const std::string& title) {
   std::vector<Entry> paper;
   for (const auto& e : g.runs)
