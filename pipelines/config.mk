@@ -39,7 +39,7 @@
 ##   GRID_CLS = svm knn
 ##   GRID_GLOBAL = (every global feature: esf)   run with every classifier (empty = none)
 ##   GRID_SMOOTH = hmm window   smoothing methods reported beside every run (empty = none)
-##   GRID_OUT = $(WORK)/grid/<data>   results.csv, results.md, fig5.svg
+##   GRID_OUT = $(WORK)/grid/<data>   results.csv, results.md, fig5.svg (and fig5-encodings.svg)
 ##
 ##   Frame shards and cluster jobs (docs/cluster.md):
 ##   SHARDS = 1        detect and describe of each sequence as SHARDS jobs on contiguous
