@@ -1,5 +1,6 @@
 #include "semloc/kernels.hpp"
 
+#include <algorithm>
 #include <string>
 
 #include "semloc/error.hpp"
@@ -11,6 +12,16 @@ Distance parseDistance(const std::string& name, const std::string& owner) {
   if (name == "chi2") return Distance::Chi2;
   if (name == "l2") return Distance::L2;
   throw Error(owner + ": distance '" + name + "' is not one of chi2, l2");
+}
+
+HistogramKernel parseHistogramKernel(const std::string& name, const std::string& owner) {
+  if (name == "chi2") return HistogramKernel::Chi2;
+  if (name == "intersection") return HistogramKernel::Intersection;
+  throw Error(owner + ": kernel '" + name + "' is not one of chi2, intersection");
+}
+
+const char* histogramKernelName(HistogramKernel k) {
+  return k == HistogramKernel::Chi2 ? "chi2" : "intersection";
 }
 
 namespace {
@@ -40,6 +51,15 @@ double chi2Distance(const float* x, const float* y, std::size_t dim) {
   for (; i + kLanes <= dim; i += kLanes)
     for (std::size_t l = 0; l < kLanes; ++l) acc[l] += chi2Term(x[i + l], y[i + l]);
   for (std::size_t l = 0; i < dim; ++i, ++l) acc[l] += chi2Term(x[i], y[i]);
+  return sumLanes(acc);
+}
+
+double intersectionKernel(const float* x, const float* y, std::size_t dim) {
+  double acc[kLanes] = {0, 0, 0, 0, 0, 0, 0, 0};
+  std::size_t i = 0;
+  for (; i + kLanes <= dim; i += kLanes)
+    for (std::size_t l = 0; l < kLanes; ++l) acc[l] += static_cast<double>(std::min(x[i + l], y[i + l]));
+  for (std::size_t l = 0; i < dim; ++i, ++l) acc[l] += static_cast<double>(std::min(x[i], y[i]));
   return sumLanes(acc);
 }
 
@@ -83,6 +103,19 @@ std::vector<double> selfDistances(const Matrix& x, Distance d) {
     for (std::size_t j = i + 1; j < n; ++j) out[i * n + j] = distance(d, xi, x.row(j), x.cols);
   });
   // mirror (both orders give identical values; we copy for speed)
+  parallelFor(n, [&](std::size_t i) {
+    for (std::size_t j = 0; j < i; ++j) out[i * n + j] = out[j * n + i];
+  });
+  return out;
+}
+
+std::vector<double> selfIntersections(const Matrix& x) {
+  const std::size_t n = x.rows;
+  std::vector<double> out(n * n, 0.0);
+  parallelFor(n, [&](std::size_t i) {
+    const float* xi = x.row(i);
+    for (std::size_t j = i; j < n; ++j) out[i * n + j] = intersectionKernel(xi, x.row(j), x.cols);
+  });
   parallelFor(n, [&](std::size_t i) {
     for (std::size_t j = 0; j < i; ++j) out[i * n + j] = out[j * n + i];
   });

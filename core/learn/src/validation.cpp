@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <sstream>
 #include <string>
 
 #include "semloc/error.hpp"
@@ -69,6 +70,27 @@ std::vector<int> makeFolds(const std::vector<std::int32_t>& y, int n_classes, in
   checkFoldCount(y.size(), folds);
   checkLabels(y, n_classes);
   return blockFolds(y.size(), folds);
+}
+
+std::vector<double> parseGrid(const std::string& text, const std::string& owner, const std::string& name) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    while (used < item.size() && item[used] == ' ') ++used;
+    if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0.0)
+      throw Error(owner + ": " + name + ": '" + item + "' is not a positive number (" + name + "=" + text + ")");
+    out.push_back(v);
+  }
+  if (out.empty()) throw Error(owner + ": " + name + " is empty");
+  return out;
 }
 
 Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows) {

@@ -1,6 +1,9 @@
-// svm: libsvm C-SVC (one-vs-one) on a precomputed exponential chi-square kernel
-//   K(x, y) = exp(-gamma * chi2(x, y)),  chi2 = sum_i (x_i - y_i)^2 / (x_i + y_i)  (0/0 terms = 0)
-//   gamma   = gamma_scale / mean chi2 over all training pairs i < j (label-free; 1/mean := 1 if mean = 0)
+// svm: libsvm C-SVC (one-vs-one) on a precomputed histogram kernel, parameter kernel:
+//   chi2 (default): K(x, y) = exp(-gamma * chi2(x, y)),  chi2 = sum_i (x_i - y_i)^2 / (x_i + y_i)  (0/0 terms = 0)
+//     gamma = gamma_scale / mean chi2 over all training pairs i < j (label-free; 1/mean := 1 if mean = 0)
+//   intersection: K(x, y) = sum_i min(x_i, y_i) (Swain & Ballard 1991; Maji, Berg & Malik, CVPR 2008).
+//     No gamma: gamma_scale and gamma_scale_grid are unused, the search is over c_grid alone.
+// Both need rows >= 0 (histograms); a negative or non-finite value is refused naming the kernel.
 //
 // C and gamma_scale: with cv_folds >= 2, every (C, gamma_scale) of c_grid x
 // gamma_scale_grid is scored by cv_folds-fold cross-validation on the training
@@ -18,14 +21,17 @@
 // gamma_scale. cv_folds = 0 uses the given C and gamma_scale. The mean chi2 is
 // computed once from all training rows, so every fold shares one kernel.
 // fit_info "cv": {folds, split, seed, metric, grid: [{C, gamma_scale, gamma,
-// accuracy}]}, and "cv_accuracy" (the best).
+// accuracy}]} (intersection: [{C, accuracy}]), and "cv_accuracy" (the best);
+// fit_info "kernel" only for intersection.
 //
 // Saved in /model: libsvm_model (string: libsvm's own model text, the SVs
 // renumbered 1..n_sv), support_vectors float32[n_sv, dim] (the training rows
 // the SVs are, in libsvm's SV order), sv_train_index int64[n_sv] (their row in
 // the training set), class_index int32[n_labels] (libsvm's label order; the
-// labels are indices into /classes); attributes gamma, gamma_scale, C, dim,
-// n_classes, probability.
+// labels are indices into /classes); attributes gamma, gamma_scale, C,
+// mean_chi2, dim, n_classes, probability. intersection: attribute kernel =
+// "intersection" and no gamma, gamma_scale, mean_chi2 (a chi2 model has no
+// kernel attribute, so its file is as before the kernel parameter existed).
 //
 // scores: "decision" (per class c, the mean over the other classes j of the
 // one-vs-one decision value of the pair (c, j), signed towards c; classes the
@@ -69,28 +75,6 @@ struct ModelDeleter {
 };
 using ModelPtr = std::unique_ptr<svm_model, ModelDeleter>;
 
-std::vector<double> parseGrid(const std::string& text, const std::string& name) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    while (used < item.size() && item[used] == ' ') ++used;
-    if (used == 0 || used != item.size() || !std::isfinite(v) || v <= 0.0)
-      throw Error("classifier svm: " + name + ": '" + item + "' is not a positive number (" + name + "=" +
-                  text + ")");
-    out.push_back(v);
-  }
-  if (out.empty()) throw Error("classifier svm: " + name + " is empty");
-  return out;
-}
-
 /// A file in the temp folder, removed on destruction.
 // libsvm saves and loads models by file name only: an anonymous in-memory
 // file, named through /proc, never touches a disk (nor a full /tmp).
@@ -120,19 +104,20 @@ std::string readAll(const std::string& path) {
 }
 
 /// Kernel rows in libsvm's precomputed layout: row i is
-/// {0: i+1} {1: K(i,0)} ... {cols: K(i,cols-1)} {-1}.
+/// {0: i+1} {1: K(i,0)} ... {cols: K(i,cols-1)} {-1}, K(i, k) = value(m[i * cols + k]).
 class KernelRows {
  public:
-  KernelRows(const std::vector<double>& dist, std::size_t rows, std::size_t cols, double gamma)
+  template <class Value>
+  KernelRows(const std::vector<double>& m, std::size_t rows, std::size_t cols, Value value)
       : rows_(rows), width_(cols + 2), nodes_(rows * width_) {
     parallelFor(rows, [&](std::size_t i) {
       svm_node* r = nodes_.data() + i * width_;
       r[0].index = 0;
       r[0].value = static_cast<double>(i + 1);
-      const double* d = dist.data() + i * cols;
+      const double* d = m.data() + i * cols;
       for (std::size_t k = 0; k < cols; ++k) {
         r[k + 1].index = static_cast<int>(k + 1);
-        r[k + 1].value = expChi2FromDistance(d[k], gamma);
+        r[k + 1].value = value(d[k]);
       }
       r[cols + 1].index = -1;
       r[cols + 1].value = 0.0;
@@ -145,7 +130,18 @@ class KernelRows {
   std::vector<svm_node> nodes_;
 };
 
+/// exp(-gamma * chi2) of a chi2 distance.
+struct ExpChi2 {
+  double gamma;
+  double operator()(double chi2) const { return expChi2FromDistance(chi2, gamma); }
+};
+/// A kernel value taken as it is (intersection).
+struct AsIs {
+  double operator()(double v) const { return v; }
+};
+
 struct Options {
+  HistogramKernel kernel = HistogramKernel::Chi2;
   double C = 10.0, gamma_scale = 1.0, eps = 1e-3;
   int cv_folds = 5;
   std::string cv_split = "blocks";
@@ -207,14 +203,15 @@ class Svm final : public Classifier {
  public:
   explicit Svm(const Params& params) {
     svm_set_print_string_function(&silentPrint);
+    o_.kernel = parseHistogramKernel(params.str("kernel"), "classifier svm");
     o_.C = params.num("C");
     o_.gamma_scale = params.num("gamma_scale");
     o_.eps = params.num("eps");
     o_.cv_folds = static_cast<int>(params.integer("cv_folds"));
     o_.cv_split = params.str("cv_split");
     checkFoldSplit(o_.cv_split, "classifier svm: cv_split");
-    o_.c_grid = parseGrid(params.str("c_grid"), "c_grid");
-    o_.gamma_grid = parseGrid(params.str("gamma_scale_grid"), "gamma_scale_grid");
+    o_.c_grid = parseGrid(params.str("c_grid"), "classifier svm", "c_grid");
+    o_.gamma_grid = parseGrid(params.str("gamma_scale_grid"), "classifier svm", "gamma_scale_grid");
     const auto cw = params.str("class_weight");
     if (cw != "none" && cw != "balanced")
       throw Error("classifier svm: class_weight '" + cw + "' is not one of none, balanced");
@@ -231,9 +228,14 @@ class Svm final : public Classifier {
 
   void fit(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes) override {
     checkTrainingData(x, y, n_classes);
+    checkValues(x);
     const std::size_t n = x.rows;
     n_classes_ = n_classes;
     dim_ = x.cols;
+    if (o_.kernel == HistogramKernel::Intersection) {
+      fitIntersection(x, y, n_classes);
+      return;
+    }
     const auto dist = selfDistances(x, Distance::Chi2);
     mean_chi2_ = meanPairDistance(dist, n);
     const double inv_mean = mean_chi2_ > 0.0 ? 1.0 / mean_chi2_ : 1.0;
@@ -245,76 +247,34 @@ class Svm final : public Classifier {
       Json grid = Json::array();
       double best_acc = -1.0;
       for (double g : o_.gamma_grid) {
-        KernelRows k(dist, n, n, g * inv_mean);
-        const std::size_t nc = o_.c_grid.size(), nf = static_cast<std::size_t>(o_.cv_folds);
-        std::vector<std::vector<std::int32_t>> pred(nc, std::vector<std::int32_t>(n, -1));
-        parallelFor(nc * nf, [&](std::size_t task) {
-          const std::size_t ci = task / nf;
-          const int f = static_cast<int>(task % nf);
-          std::vector<std::size_t> tr, te;
-          for (std::size_t i = 0; i < n; ++i) (fold[i] == f ? te : tr).push_back(i);
-          bool one_class = true;
-          for (auto i : tr) one_class = one_class && y[i] == y[tr.front()];
-          if (one_class) {
-            for (auto i : te) pred[ci][i] = y[tr.front()];
-            return;
-          }
-          auto m = train(k, tr, y, n_classes, o_.c_grid[ci], o_, false);
-          for (auto i : te) pred[ci][i] = static_cast<std::int32_t>(svm_predict(m.get(), k.row(i)));
-        });
-        for (std::size_t ci = 0; ci < nc; ++ci) {
-          std::size_t correct = 0;
-          for (std::size_t i = 0; i < n; ++i) correct += pred[ci][i] == y[i];
-          const double acc = static_cast<double>(correct) / static_cast<double>(n);
-          grid.push_back({{"C", o_.c_grid[ci]}, {"gamma_scale", g}, {"gamma", g * inv_mean}, {"accuracy", acc}});
-          if (better(acc, o_.c_grid[ci], g, best_acc, C, gscale) || best_acc < 0.0) {
-            best_acc = acc;
+        KernelRows k(dist, n, n, ExpChi2{g * inv_mean});
+        const auto acc = searchC(k, fold, y, n_classes);
+        for (std::size_t ci = 0; ci < o_.c_grid.size(); ++ci) {
+          grid.push_back(
+              {{"C", o_.c_grid[ci]}, {"gamma_scale", g}, {"gamma", g * inv_mean}, {"accuracy", acc[ci]}});
+          if (better(acc[ci], o_.c_grid[ci], g, best_acc, C, gscale) || best_acc < 0.0) {
+            best_acc = acc[ci];
             C = o_.c_grid[ci];
             gscale = g;
           }
         }
       }
-      info_["cv"] = {{"folds", o_.cv_folds},
-                     {"split", o_.cv_split},
-                     {"seed", o_.seed},
-                     {"metric", "accuracy"},
-                     {"grid", grid}};
-      info_["cv_accuracy"] = best_acc;
+      recordCv(grid, best_acc);
     }
     C_ = C;
     gamma_scale_ = gscale;
     gamma_ = gscale * inv_mean;
 
-    std::vector<std::size_t> all(n);
-    for (std::size_t i = 0; i < n; ++i) all[i] = i;
-    std::string text;
-    std::vector<std::int64_t> sv_index;
     {
-      KernelRows k(dist, n, n, gamma_);
-      if (o_.probability) std::srand(static_cast<unsigned>(o_.seed));
-      auto m = train(k, all, y, n_classes, C_, o_, o_.probability);
-      // Renumber the SVs 1..l so that prediction needs only the SV rows. The
-      // SV node arrays are rows of k, which is discarded right after.
-      for (int s = 0; s < m->l; ++s) {
-        sv_index.push_back(static_cast<std::int64_t>(m->sv_indices[s]) - 1);
-        m->SV[s][0].value = static_cast<double>(s + 1);
-      }
-      TempFile tmp;
-      if (svm_save_model(tmp.path().c_str(), m.get()) != 0) throw Error("classifier svm: libsvm cannot save its model (out of memory or over the file size limit?)");
-      text = readAll(tmp.path());
+      KernelRows k(dist, n, n, ExpChi2{gamma_});
+      fitFinal(k, x, y, n_classes);
     }
-    std::vector<std::size_t> rows(sv_index.begin(), sv_index.end());
-    adopt(text, selectRows(x, rows), sv_index);
 
     info_["C"] = C_;
     info_["gamma_scale"] = gamma_scale_;
     info_["gamma"] = gamma_;
     info_["mean_chi2"] = mean_chi2_;
-    info_["n_sv"] = model_->l;
-    Json per = Json::object();
-    for (int c = 0; c < model_->nr_class; ++c) per[std::to_string(model_->label[c])] = model_->nSV[c];
-    info_["n_sv_per_class"] = per;
-    info_["class_weight"] = o_.balanced ? "balanced" : "none";
+    recordSupportVectors();
   }
 
   PredictionSet predict(const Matrix& x) const override {
@@ -337,7 +297,9 @@ class Svm final : public Classifier {
       const float* xr = x.row(r);
       for (std::size_t s = 0; s < l; ++s) {
         node[s + 1].index = static_cast<int>(s + 1);
-        node[s + 1].value = expChi2FromDistance(chi2Distance(xr, sv_.row(s), dim_), gamma_);
+        node[s + 1].value = o_.kernel == HistogramKernel::Chi2
+                                ? expChi2FromDistance(chi2Distance(xr, sv_.row(s), dim_), gamma_)
+                                : intersectionKernel(xr, sv_.row(s), dim_);
       }
       node[l + 1].index = -1;
       node[l + 1].value = 0.0;
@@ -373,20 +335,31 @@ class Svm final : public Classifier {
     g.write("sv_train_index", sv_index_);
     std::vector<std::int32_t> labels(model_->label, model_->label + model_->nr_class);
     g.write("class_index", labels);
-    g.attr("gamma", gamma_);
-    g.attr("gamma_scale", gamma_scale_);
+    if (o_.kernel == HistogramKernel::Chi2) {
+      g.attr("gamma", gamma_);
+      g.attr("gamma_scale", gamma_scale_);
+    } else {
+      g.attr("kernel", histogramKernelName(o_.kernel));
+    }
     g.attr("C", C_);
-    g.attr("mean_chi2", mean_chi2_);
+    if (o_.kernel == HistogramKernel::Chi2) g.attr("mean_chi2", mean_chi2_);
     g.attr("dim", static_cast<std::int64_t>(dim_));
     g.attr("n_classes", static_cast<std::int64_t>(n_classes_));
     g.attr("probability", static_cast<std::int64_t>(o_.probability));
   }
 
   void load(const H5Group& g) override {
-    gamma_ = g.attrDouble("gamma");
-    gamma_scale_ = g.attrDouble("gamma_scale");
+    // a chi2 model has no kernel attribute (its file is as before the parameter existed)
+    const std::string kernel = g.hasAttr("kernel") ? g.attrString("kernel") : std::string("chi2");
+    if (kernel != histogramKernelName(o_.kernel))
+      g.fail("kernel", "'" + kernel + "' does not match the classifier parameter kernel '" +
+                           histogramKernelName(o_.kernel) + "'");
+    if (o_.kernel == HistogramKernel::Chi2) {
+      gamma_ = g.attrDouble("gamma");
+      gamma_scale_ = g.attrDouble("gamma_scale");
+      mean_chi2_ = g.attrDouble("mean_chi2");
+    }
     C_ = g.attrDouble("C");
-    mean_chi2_ = g.attrDouble("mean_chi2");
     dim_ = static_cast<std::size_t>(g.attrInt("dim"));
     n_classes_ = static_cast<int>(g.attrInt("n_classes"));
     if ((g.attrInt("probability") != 0) != o_.probability)
@@ -412,7 +385,10 @@ class Svm final : public Classifier {
   }
 
   Json fitInfo() const override { return info_; }
-  Json tunedParams() const override { return {{"C", C_}, {"gamma_scale", gamma_scale_}, {"cv_folds", 0}}; }
+  Json tunedParams() const override {
+    if (o_.kernel == HistogramKernel::Intersection) return {{"C", C_}, {"cv_folds", 0}};
+    return {{"C", C_}, {"gamma_scale", gamma_scale_}, {"cv_folds", 0}};
+  }
 
  private:
   static bool better(double acc, double c, double g, double best_acc, double best_c, double best_g) {
@@ -423,11 +399,112 @@ class Svm final : public Classifier {
     return g < best_g;
   }
 
-  static void checkValues(const Matrix& x) {
+  void checkValues(const Matrix& x) const {
     for (std::size_t i = 0; i < x.data.size(); ++i)
       if (!std::isfinite(x.data[i]) || x.data[i] < 0.0f)
         throw Error("classifier svm: row " + std::to_string(i / std::max<std::size_t>(x.cols, 1)) +
-                    " has a negative or non-finite value; the chi-square kernel needs histograms >= 0");
+                    " has a negative or non-finite value; the " +
+                    (o_.kernel == HistogramKernel::Chi2 ? "chi-square" : "intersection") +
+                    " kernel needs histograms >= 0 (signed encodings such as vlad or fisher: classifier linear)");
+  }
+
+  /// Held-out accuracy of every C of c_grid on kernel k, folds `fold`.
+  std::vector<double> searchC(KernelRows& k, const std::vector<int>& fold, const std::vector<std::int32_t>& y,
+                              int n_classes) const {
+    const std::size_t n = y.size();
+    const std::size_t nc = o_.c_grid.size(), nf = static_cast<std::size_t>(o_.cv_folds);
+    std::vector<std::vector<std::int32_t>> pred(nc, std::vector<std::int32_t>(n, -1));
+    parallelFor(nc * nf, [&](std::size_t task) {
+      const std::size_t ci = task / nf;
+      const int f = static_cast<int>(task % nf);
+      std::vector<std::size_t> tr, te;
+      for (std::size_t i = 0; i < n; ++i) (fold[i] == f ? te : tr).push_back(i);
+      bool one_class = true;
+      for (auto i : tr) one_class = one_class && y[i] == y[tr.front()];
+      if (one_class) {
+        for (auto i : te) pred[ci][i] = y[tr.front()];
+        return;
+      }
+      auto m = train(k, tr, y, n_classes, o_.c_grid[ci], o_, false);
+      for (auto i : te) pred[ci][i] = static_cast<std::int32_t>(svm_predict(m.get(), k.row(i)));
+    });
+    std::vector<double> acc(nc);
+    for (std::size_t ci = 0; ci < nc; ++ci) {
+      std::size_t correct = 0;
+      for (std::size_t i = 0; i < n; ++i) correct += pred[ci][i] == y[i];
+      acc[ci] = static_cast<double>(correct) / static_cast<double>(n);
+    }
+    return acc;
+  }
+
+  void recordCv(const Json& grid, double best_acc) {
+    info_["cv"] = {{"folds", o_.cv_folds},
+                   {"split", o_.cv_split},
+                   {"seed", o_.seed},
+                   {"metric", "accuracy"},
+                   {"grid", grid}};
+    info_["cv_accuracy"] = best_acc;
+  }
+
+  /// The model on all rows, on kernel k (rows of x), adopted with its SV rows.
+  void fitFinal(KernelRows& k, const Matrix& x, const std::vector<std::int32_t>& y, int n_classes) {
+    const std::size_t n = x.rows;
+    std::vector<std::size_t> all(n);
+    for (std::size_t i = 0; i < n; ++i) all[i] = i;
+    std::string text;
+    std::vector<std::int64_t> sv_index;
+    {
+      if (o_.probability) std::srand(static_cast<unsigned>(o_.seed));
+      auto m = train(k, all, y, n_classes, C_, o_, o_.probability);
+      // Renumber the SVs 1..l so that prediction needs only the SV rows. The
+      // SV node arrays are rows of k, which the caller discards right after.
+      for (int s = 0; s < m->l; ++s) {
+        sv_index.push_back(static_cast<std::int64_t>(m->sv_indices[s]) - 1);
+        m->SV[s][0].value = static_cast<double>(s + 1);
+      }
+      TempFile tmp;
+      if (svm_save_model(tmp.path().c_str(), m.get()) != 0) throw Error("classifier svm: libsvm cannot save its model (out of memory or over the file size limit?)");
+      text = readAll(tmp.path());
+    }
+    std::vector<std::size_t> rows(sv_index.begin(), sv_index.end());
+    adopt(text, selectRows(x, rows), sv_index);
+  }
+
+  void recordSupportVectors() {
+    info_["n_sv"] = model_->l;
+    Json per = Json::object();
+    for (int c = 0; c < model_->nr_class; ++c) per[std::to_string(model_->label[c])] = model_->nSV[c];
+    info_["n_sv_per_class"] = per;
+    info_["class_weight"] = o_.balanced ? "balanced" : "none";
+  }
+
+  /// kernel=intersection: one kernel matrix, the search over C alone (ties: smaller C).
+  void fitIntersection(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes) {
+    const std::size_t n = x.rows;
+    const auto gram = selfIntersections(x);
+    KernelRows k(gram, n, n, AsIs{});
+    info_ = Json::object();
+    double C = o_.C;
+    if (o_.cv_folds >= 2) {
+      const auto fold = makeFolds(y, n_classes, o_.cv_folds, o_.cv_split, o_.seed);
+      const auto acc = searchC(k, fold, y, n_classes);
+      Json grid = Json::array();
+      double best_acc = -1.0;
+      for (std::size_t ci = 0; ci < o_.c_grid.size(); ++ci) {
+        grid.push_back({{"C", o_.c_grid[ci]}, {"accuracy", acc[ci]}});
+        if (acc[ci] > best_acc || (acc[ci] == best_acc && o_.c_grid[ci] < C)) {
+          best_acc = acc[ci];
+          C = o_.c_grid[ci];
+        }
+      }
+      recordCv(grid, best_acc);
+    }
+    C_ = C;
+    gamma_ = gamma_scale_ = mean_chi2_ = 0.0;
+    fitFinal(k, x, y, n_classes);
+    info_["kernel"] = histogramKernelName(o_.kernel);
+    info_["C"] = C_;
+    recordSupportVectors();
   }
 
   static void checkTrainingData(const Matrix& x, const std::vector<std::int32_t>& y, int n_classes) {
@@ -446,7 +523,6 @@ class Svm final : public Classifier {
     int present = 0;
     for (int s : seen) present += s;
     if (present < 2) throw DataGap("classifier svm", "the training rows hold only one class; need at least 2");
-    checkValues(x);
   }
 
   /// Take a libsvm model text whose SVs are numbered 1..n_sv and the SV rows.
@@ -490,18 +566,22 @@ class Svm final : public Classifier {
 
 SEMLOC_REGISTER(Classifier,
                 {"svm",
-                 "libsvm C-SVC, one-vs-one, precomputed kernel exp(-gamma*chi2); gamma = gamma_scale / mean "
-                 "training chi2; C and gamma_scale by k-fold CV over a grid, folds = contiguous blocks of the "
-                 "training rows (frame order) or stratified random (cv_split) (ties: smaller C, then "
-                 "gamma_scale nearest 1)",
-                 {{"C", 10.0, "soft-margin C, used when cv_folds=0"},
-                  {"gamma_scale", 1.0, "gamma multiplier (gamma = gamma_scale / mean chi2), used when cv_folds=0"},
+                 "libsvm C-SVC, one-vs-one, precomputed histogram kernel (kernel): exp(-gamma*chi2), gamma = "
+                 "gamma_scale / mean training chi2, or the intersection sum_i min(x_i, y_i); C (and chi2's "
+                 "gamma_scale) by k-fold CV over a grid, folds = contiguous blocks of the training rows (frame "
+                 "order) or stratified random (cv_split) (ties: smaller C, then gamma_scale nearest 1)",
+                 {{"kernel", "chi2",
+                   "chi2 (exp(-gamma*chi2)) | intersection (sum_i min(x_i, y_i), no gamma: only C is searched); "
+                   "both need histograms >= 0"},
+                  {"C", 10.0, "soft-margin C, used when cv_folds=0"},
+                  {"gamma_scale", 1.0,
+                   "gamma multiplier (gamma = gamma_scale / mean chi2), used when cv_folds=0 (chi2 only)"},
                   {"cv_folds", 5, "folds of the grid search on the training set; 0 = no search"},
                   {"cv_split", "blocks",
                    "folds of the grid search: blocks (contiguous runs of frames, as neighbouring frames are near "
                    "duplicates) | random (stratified, seeded)"},
                   {"c_grid", "0.1,1,10,100,1000", "comma-separated C values searched"},
-                  {"gamma_scale_grid", "0.25,0.5,1,2,4", "comma-separated gamma_scale values searched"},
+                  {"gamma_scale_grid", "0.25,0.5,1,2,4", "comma-separated gamma_scale values searched (chi2 only)"},
                   {"class_weight", "none", "none | balanced (C_c = C * n / (n_present_classes * n_c))"},
                   {"probability", false, "libsvm probability estimates as scores (else per-class one-vs-one decision values)"},
                   {"eps", 0.001, "libsvm stopping tolerance (svm-train -e)"},

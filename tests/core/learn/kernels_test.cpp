@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -91,4 +92,58 @@ TEST(Kernels, MatricesAgreeWithPairwiseAndIgnoreThreads) {
   EXPECT_EQ(parseDistance("chi2", "t"), Distance::Chi2);
   EXPECT_EQ(parseDistance("l2", "t"), Distance::L2);
   EXPECT_THROW(parseDistance("cosine", "t"), Error);
+}
+
+TEST(Kernels, IntersectionByHandAndBruteForce) {
+  // min terms: 1, 0, 0, 0.25
+  const float x[] = {1.0f, 2.0f, 0.0f, 0.5f};
+  const float y[] = {3.0f, 0.0f, 0.0f, 0.25f};
+  EXPECT_DOUBLE_EQ(intersectionKernel(x, y, 4), 1.25);
+  EXPECT_EQ(intersectionKernel(y, x, 4), intersectionKernel(x, y, 4));
+  EXPECT_DOUBLE_EQ(intersectionKernel(x, x, 4), 3.5);  // K(x, x) = sum x_i
+  const float z[4] = {0, 0, 0, 0};
+  EXPECT_EQ(intersectionKernel(x, z, 4), 0.0);
+  // every tail length of the 8-lane sum against a plain loop
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  for (std::size_t dim = 1; dim <= 37; ++dim) {
+    std::vector<float> a(dim), b(dim);
+    double ref = 0.0;
+    for (std::size_t i = 0; i < dim; ++i) {
+      a[i] = i % 3 == 0 ? 0.0f : u(rng);
+      b[i] = u(rng);
+      ref += std::min(double(a[i]), double(b[i]));
+    }
+    EXPECT_NEAR(intersectionKernel(a.data(), b.data(), dim), ref, 1e-12 * (1 + ref)) << dim;
+  }
+}
+
+TEST(Kernels, IntersectionMatrixAgreesWithPairwiseAndIgnoresThreads) {
+  const Matrix a = randomMatrix(29, 21, 4);
+  std::vector<double> k1, k2;
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 1);
+    k1 = selfIntersections(a);
+  }
+  {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, 2);
+    k2 = selfIntersections(a);
+  }
+  EXPECT_EQ(k1, k2);
+  for (std::size_t i = 0; i < a.rows; ++i)
+    for (std::size_t j = 0; j < a.rows; ++j) {
+      double ref = 0.0;
+      for (std::size_t d = 0; d < a.cols; ++d) ref += std::min(double(a.row(i)[d]), double(a.row(j)[d]));
+      EXPECT_NEAR(k1[i * a.rows + j], ref, 1e-12 * (1 + ref)) << i << "," << j;
+      EXPECT_EQ(k1[i * a.rows + j], intersectionKernel(a.row(i), a.row(j), a.cols));
+    }
+  EXPECT_EQ(parseHistogramKernel("chi2", "t"), HistogramKernel::Chi2);
+  EXPECT_EQ(parseHistogramKernel("intersection", "t"), HistogramKernel::Intersection);
+  try {
+    parseHistogramKernel("rbf", "classifier svm");
+    ADD_FAILURE() << "no error for kernel rbf";
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "classifier svm: kernel 'rbf' is not one of chi2, intersection");
+  }
+  EXPECT_STREQ(histogramKernelName(HistogramKernel::Intersection), "intersection");
 }

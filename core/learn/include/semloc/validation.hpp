@@ -53,6 +53,11 @@ void checkFoldSplit(const std::string& split, const std::string& what);
 std::vector<int> makeFolds(const std::vector<std::int32_t>& y, int n_classes, int folds, const std::string& split,
                            std::uint64_t seed);
 
+/// A grid search's values: comma-separated positive finite numbers (svm's and
+/// linear's c_grid). Empty, or an item that is not one, throws semloc::Error
+/// "<owner>: <name>: '<item>' is not a positive number (<name>=<text>)".
+std::vector<double> parseGrid(const std::string& text, const std::string& owner, const std::string& name);
+
 /// The rows `rows` of x, in that order.
 Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows);
 
