@@ -28,6 +28,9 @@ pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
 find_path(LIBSVM_INCLUDE_DIR NAMES svm.h PATH_SUFFIXES libsvm REQUIRED)
+# the linear classifier (core/plugins/src/linear.cpp): Debian liblinear-dev
+find_library(LIBLINEAR_LIBRARY NAMES linear REQUIRED)
+find_path(LIBLINEAR_INCLUDE_DIR NAMES linear.h REQUIRED)
 
 set(SEMLOC_BIN_DIR ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${SEMLOC_BIN_DIR})

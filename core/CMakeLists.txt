@@ -43,6 +43,9 @@ target_link_libraries(semloc_hdf5 INTERFACE ${HDF5_CXX_LIBRARIES} ${HDF5_LIBRARI
 add_library(semloc_libsvm INTERFACE)
 target_include_directories(semloc_libsvm SYSTEM INTERFACE ${LIBSVM_INCLUDE_DIR})
 target_link_libraries(semloc_libsvm INTERFACE ${LIBSVM_LIBRARY})
+add_library(semloc_liblinear INTERFACE)
+target_include_directories(semloc_liblinear SYSTEM INTERFACE ${LIBLINEAR_INCLUDE_DIR})
+target_link_libraries(semloc_liblinear INTERFACE ${LIBLINEAR_LIBRARY})
 
 semloc_layer(base PUBLIC_LIBS nlohmann_json::nlohmann_json PRIVATE_LIBS TBB::tbb PkgConfig::XXHASH)
 target_compile_definitions(semloc_base PUBLIC SEMLOC_VERSION="${PROJECT_VERSION}")
@@ -63,7 +66,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 semloc_layer(learn LAYERS io base)
 semloc_layer(report LAYERS learn io base)
-semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm)
+semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm semloc_liblinear)
 semloc_layer(pipeline LAYERS plugins geometry learn io base)
 
 # Shared, so that the plug-ins' static registrations are always linked in and
