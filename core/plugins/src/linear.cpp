@@ -22,9 +22,10 @@
 //   negative rows of class c's problem keep C, as in liblinear).
 //   eps: liblinear's stopping tolerance (-e), whose meaning is the solver's;
 //   0 (default) = liblinear train's default for the solver (0.1 for the dual
-//   solvers -s 1, 3, 4, 7; 0.01 for -s 0, 2, 5, 6). Warnings liblinear prints
-//   (e.g. its dual solvers' "reaching max number of iterations", at 1000
-//   passes) are kept in fit_info "liblinear_messages".
+//   solvers -s 1, 3, 4, 7; 0.01 for -s 0, 2, 5, 6). The lines liblinear
+//   prints with WARNING (e.g. its dual solvers' "reaching max number of
+//   iterations", at 1000 passes) are kept, each once, in fit_info
+//   "liblinear_messages"; its progress lines are dropped.
 //
 // label: the argmax of the decision values over the classes trained, ties to
 // the smaller class index; scores "decision" (C per row: decision_c, 0 for
@@ -434,8 +435,7 @@ class Linear final : public Classifier {
       set_print_string_function(&captureMessage);
       std::srand(static_cast<unsigned>(o_.seed));
       m.reset(::train(&prob, &p));
-      if (!liblinearMessages().empty() && messages_.find(liblinearMessages()) == std::string::npos)
-        messages_ += liblinearMessages();
+      keepWarnings(liblinearMessages());
     }
     if (!m) throw Error(std::string(kOwner) + ": liblinear's train returned no model");
     Weights out;
@@ -450,6 +450,19 @@ class Linear final : public Classifier {
       w[dim_] = o_.bias > 0.0 ? static_cast<float>(get_decfun_bias(m.get(), j)) : 0.0f;
     }
     return out;
+  }
+
+  /// liblinear's lines that say WARNING (its progress lines are dropped), each once.
+  void keepWarnings(const std::string& text) {
+    std::size_t begin = 0;
+    while (begin < text.size()) {
+      std::size_t end = text.find('\n', begin);
+      if (end == std::string::npos) end = text.size();
+      const std::string line = text.substr(begin, end - begin);
+      if (line.find("WARNING") != std::string::npos && messages_.find(line) == std::string::npos)
+        messages_ += (messages_.empty() ? "" : "\n") + line;
+      begin = end + 1;
+    }
   }
 
   Options o_;
@@ -480,7 +493,7 @@ SEMLOC_REGISTER(Classifier,
                   {"cv_split", "blocks",
                    "folds of the search: blocks (contiguous runs of frames, as neighbouring frames are near "
                    "duplicates) | random (stratified, seeded)"},
-                  {"c_grid", "0.01,0.1,1,10,100", "comma-separated C values searched"},
+                  {"c_grid", "0.1,1,10,100,1000", "comma-separated C values searched (svm's grid)"},
                   {"class_weight", "none", "none | balanced (C of class c's rows = C * n / (n_present_classes * n_c))"},
                   {"bias", 1.0, "value of the constant feature appended to every row (liblinear -B); 0 = no bias term"},
                   {"eps", 0.0,
