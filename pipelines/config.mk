@@ -7,7 +7,7 @@
 ##   DET = us          keypoint detector: us | harris3d | narf
 ##   FEAT = fpfh       feature: fpfh | pfh | pfhrgb | shot | shotcolor | narf (local), esf (global)
 ##   DICT = 50         dictionary size K
-##   CLS = svm         classifier: svm | knn
+##   CLS = svm         classifier: svm | knn | linear
 ##   SMOOTH = none     temporal smoothing of the test predictions: none | hmm | window
 ##   WORK = work       folder of all outputs (runs/<data>/<det>/<feat>/...)
 ##   THREADS = 0       worker threads per stage (0 = all cores); never changes an output

@@ -85,7 +85,10 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 //   svm /model: libsvm_model (string: libsvm's own model text, support vectors numbered 1..n_sv),
 //            support_vectors float32[n_sv,D], sv_train_index int64[n_sv], class_index int32[n_labels] (libsvm label order);
 //            attributes gamma, gamma_scale, C, mean_chi2, dim, n_classes, probability
+//            (kernel=intersection: attribute kernel "intersection", no gamma, gamma_scale, mean_chi2)
 //   knn /model: train float32[N,D], labels int32[N]; attributes k, distance, dim, n_classes
+//   linear /model: weights float32[n_labels,D+1] (per class trained: w, then the intercept b),
+//            class_index int32[n_labels] (liblinear label order); attributes solver, C, bias, eps, dim, n_classes
 // predictions: /predicted int32[N], /scores float32[N,C]; attributes classifier, score_kind
 }  // namespace schema
 
