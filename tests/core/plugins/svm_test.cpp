@@ -1,16 +1,20 @@
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
 
+#include <algorithm>
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
 #include <utility>
 
 #include "semloc/error.hpp"
+#include "semloc/h5io.hpp"
 #include "semloc/kernels.hpp"
 #include "semloc/plugins.hpp"
 #include "semloc/registry.hpp"
+#include "sklearn_reference.hpp"
 #include "test_support.hpp"
 #include "toy_histograms.hpp"
 
@@ -326,4 +330,164 @@ TEST(Svm, GridSearchBlocksWithClassesAbsentFromTraining) {
   EXPECT_LE(runs->fitInfo()["cv_accuracy"].get<double>(), 2.0 / 3.0 + 1e-12);
   const auto p = runs->predict(t.x);
   ASSERT_EQ(p.scores.cols, 2u);
+}
+
+// ---------------------------------------------------------------- kernel=intersection
+
+/// Saves c's /model into a file and hands the group to `look`.
+static void withSavedModel(const Classifier& c, const std::string& path, const std::function<void(const H5Group&)>& look) {
+  {
+    H5Writer w(path);
+    auto g = w.root().group("model");
+    c.save(g);
+    w.commit();
+  }
+  H5Reader r(path);
+  look(r.root().openGroup("model"));
+}
+
+static void agreeWithSklearnIntersection(int n_classes, double C, const std::string& class_weight) {
+  if (!semloc::test::haveSklearn()) GTEST_SKIP() << "no python3 with numpy and scikit-learn";
+  auto train = toyData(n_classes, 30, 10, 0.75, 41), test = toyData(n_classes, 25, 10, 0.75, 42);
+  std::ostringstream c;
+  c.precision(17);
+  c << "C=" << C;
+  auto svm = makeSvm({"kernel=intersection", "cv_folds=0", c.str(), "class_weight=" + class_weight});
+  svm->fit(train.x, train.y, n_classes);
+  const auto ours = svm->predict(test.x);
+  Json params = {{"C", C}, {"eps", 1e-3}};
+  if (class_weight == "balanced") params["class_weight"] = "balanced";
+  const Json ref = semloc::test::sklearnReference("svc_intersection", train.x, train.y, test.x, params);
+
+  // the same support vectors (rows of the training set), per class too
+  semloc::test::TempDir dir("svm-int");
+  std::vector<std::int64_t> sv;
+  withSavedModel(*svm, dir / "m.h5", [&](const H5Group& g) { g.read("sv_train_index", sv); });
+  std::sort(sv.begin(), sv.end());
+  EXPECT_EQ(Json(sv), ref["support"]);
+  const Json info = svm->fitInfo();
+  for (int k = 0; k < n_classes; ++k)
+    EXPECT_EQ(info["n_sv_per_class"][std::to_string(k)].get<int>(), ref["n_support"][k].get<int>()) << k;
+  // the same decision values (per class, the mean of its one-vs-one values) and labels
+  ASSERT_EQ(ref["mean_ovo"].size(), test.x.rows);
+  double worst = 0.0;
+  for (std::size_t r = 0; r < test.x.rows; ++r)
+    for (int k = 0; k < n_classes; ++k)
+      worst = std::max(worst, std::abs(ours.scores.row(r)[k] - ref["mean_ovo"][r][k].get<double>()));
+  std::cout << n_classes << " classes, C=" << C << " " << class_weight << ": n_sv " << sv.size()
+            << ", largest |decision - sklearn's| " << worst << "\n";
+  EXPECT_LT(worst, 1e-4);
+  EXPECT_EQ(Json(ours.label), ref["pred"]);
+  const double acc = accuracy(ours.label, test.y);
+  EXPECT_LT(acc, 1.0) << "data should overlap";
+  EXPECT_GT(acc, 1.0 / n_classes + 0.1);
+}
+
+TEST(Svm, IntersectionAgreesWithSklearnTwoClasses) { agreeWithSklearnIntersection(2, 1.0, "none"); }
+TEST(Svm, IntersectionAgreesWithSklearnThreeClasses) { agreeWithSklearnIntersection(3, 10.0, "none"); }
+TEST(Svm, IntersectionAgreesWithSklearnFourClassesBalanced) { agreeWithSklearnIntersection(4, 100.0, "balanced"); }
+
+TEST(Svm, IntersectionSearchesCAlone) {
+  auto train = toyData(3, 20, 8, 0.6, 31), test = toyData(3, 10, 8, 0.6, 32);
+  auto svm = makeSvm({"kernel=intersection", "cv_folds=4"});
+  svm->fit(train.x, train.y, 3);
+  const Json info = svm->fitInfo();
+  EXPECT_EQ(info["kernel"], "intersection");
+  ASSERT_EQ(info["cv"]["grid"].size(), 5u);  // c_grid alone, no gamma_scale_grid
+  double best = -1.0, best_c = 0.0;
+  for (const auto& g : info["cv"]["grid"]) {
+    EXPECT_EQ(g.size(), 2u) << g.dump();  // C and accuracy
+    if (g["accuracy"].get<double>() > best) {
+      best = g["accuracy"].get<double>();
+      best_c = g["C"].get<double>();
+    }
+  }
+  EXPECT_EQ(info["cv_accuracy"].get<double>(), best);
+  EXPECT_EQ(info["C"].get<double>(), best_c);  // the first best: the smaller C
+  EXPECT_FALSE(info.contains("gamma"));
+  EXPECT_EQ(svm->tunedParams(), Json({{"C", best_c}, {"cv_folds", 0}}));
+  // the tuned parameters refit the same model without a search
+  std::vector<std::string> tuned = {"kernel=intersection", "cv_folds=0"};
+  std::ostringstream c;
+  c.precision(17);
+  c << "C=" << best_c;
+  tuned.push_back(c.str());
+  auto again = makeSvm(tuned);
+  again->fit(train.x, train.y, 3);
+  EXPECT_EQ(again->predict(test.x).scores.data, svm->predict(test.x).scores.data);
+  // chi2 (the default) keeps its fit_info without a kernel key
+  auto chi2 = makeSvm({"cv_folds=0"});
+  chi2->fit(train.x, train.y, 3);
+  EXPECT_FALSE(chi2->fitInfo().contains("kernel"));
+}
+
+TEST(Svm, IntersectionIdenticalWithOneAndTwoThreads) {
+  auto train = toyData(3, 25, 12, 0.6, 21), test = toyData(3, 20, 12, 0.6, 22);
+  PredictionSet p[2];
+  Json info[2];
+  for (int t : {0, 1}) {
+    tbb::global_control gc(tbb::global_control::max_allowed_parallelism, t + 1);
+    auto svm = makeSvm({"kernel=intersection", "cv_folds=4"});
+    svm->fit(train.x, train.y, 3);
+    p[t] = svm->predict(test.x);
+    info[t] = svm->fitInfo();
+  }
+  EXPECT_EQ(p[0].label, p[1].label);
+  EXPECT_EQ(p[0].scores.data, p[1].scores.data);
+  EXPECT_EQ(info[0].dump(), info[1].dump());
+}
+
+TEST(Svm, IntersectionRefusesNegativeValuesNamingTheKernel) {
+  auto t = toyData(2, 5, 4, 0.0, 1);
+  auto neg = t;
+  neg.x.data[5] = -0.25f;  // row 1
+  auto svm = makeSvm({"kernel=intersection", "cv_folds=0"});
+  std::string m = semloc::test::errorOf([&] { svm->fit(neg.x, neg.y, 2); });
+  EXPECT_NE(m.find("classifier svm: row 1 has a negative or non-finite value; the intersection kernel needs "
+                   "histograms >= 0"),
+            std::string::npos)
+      << m;
+  svm->fit(t.x, t.y, 2);
+  m = semloc::test::errorOf([&] { svm->predict(neg.x); });
+  EXPECT_NE(m.find("the intersection kernel needs histograms >= 0"), std::string::npos) << m;
+  m = semloc::test::errorOf([&] { makeSvm({"cv_folds=0"})->fit(neg.x, neg.y, 2); });
+  EXPECT_NE(m.find("the chi-square kernel needs histograms >= 0"), std::string::npos) << m;
+  m = semloc::test::errorOf([&] { makeSvm({"kernel=linear"}); });
+  EXPECT_NE(m.find("classifier svm: kernel 'linear' is not one of chi2, intersection"), std::string::npos) << m;
+}
+
+// The kernel is in the model: an attribute for intersection only (a chi2
+// model's /model group is as before the parameter existed), checked at load.
+TEST(Svm, ModelRecordsTheKernelAndLoadChecksIt) {
+  semloc::test::TempDir dir("svm-kernel");
+  auto train = toyData(3, 15, 8, 0.6, 51), test = toyData(3, 10, 8, 0.6, 52);
+  auto chi2 = makeSvm({"cv_folds=0"});
+  chi2->fit(train.x, train.y, 3);
+  auto inter = makeSvm({"kernel=intersection", "cv_folds=0"});
+  inter->fit(train.x, train.y, 3);
+  EXPECT_NE(chi2->predict(test.x).scores.data, inter->predict(test.x).scores.data);
+  withSavedModel(*chi2, dir / "chi2.h5", [&](const H5Group& g) {
+    EXPECT_FALSE(g.hasAttr("kernel"));
+    EXPECT_TRUE(g.hasAttr("gamma"));
+    EXPECT_TRUE(g.hasAttr("mean_chi2"));
+    auto back = makeSvm({"cv_folds=0"});
+    back->load(g);
+    EXPECT_EQ(back->predict(test.x).scores.data, chi2->predict(test.x).scores.data);
+    const std::string m = semloc::test::errorOf([&] { makeSvm({"kernel=intersection"})->load(g); });
+    EXPECT_NE(m.find("'chi2' does not match the classifier parameter kernel 'intersection'"), std::string::npos) << m;
+  });
+  withSavedModel(*inter, dir / "int.h5", [&](const H5Group& g) {
+    EXPECT_EQ(g.attrString("kernel"), "intersection");
+    EXPECT_FALSE(g.hasAttr("gamma"));
+    EXPECT_FALSE(g.hasAttr("gamma_scale"));
+    EXPECT_FALSE(g.hasAttr("mean_chi2"));
+    auto back = makeSvm({"kernel=intersection"});
+    back->load(g);
+    const auto a = back->predict(test.x), b = inter->predict(test.x);
+    EXPECT_EQ(a.label, b.label);
+    EXPECT_EQ(a.scores.data, b.scores.data);
+    const std::string m = semloc::test::errorOf([&] { makeSvm({})->load(g); });
+    EXPECT_NE(m.find("int.h5"), std::string::npos) << m;
+    EXPECT_NE(m.find("'intersection' does not match the classifier parameter kernel 'chi2'"), std::string::npos) << m;
+  });
 }
