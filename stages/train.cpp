@@ -1,4 +1,5 @@
-// train: fit a classifier on a labelled histograms artifact -> model artifact
+// train: fit a classifier on a labelled histograms artifact (or several, side
+// by side: early fusion) -> model artifact
 #include <filesystem>
 
 #include "semloc/error.hpp"
@@ -16,15 +17,36 @@ int main(int argc, char** argv) {
   cli.app().footer("Classifiers and their --param KEY=VALUE (default):\n" +
                    semloc::ClassifierRegistry::instance().describe());
   return cli.run(argc, argv, [&] {
-    if (!std::filesystem::is_regular_file(o.histograms)) semloc::fail(o.histograms, "no such histograms file");
+    for (const auto& h : o.histograms)
+      if (!std::filesystem::is_regular_file(h)) semloc::fail(h, "no such histograms file");
     const auto p = semloc::resolveClassifierParams(o.classifier, o.params, o.seed);
-    const semloc::HistogramSet h = semloc::readHistograms(o.histograms);
-    semloc::Provenance prov = semloc::stageProvenance(cli.name(), o, {{"classifier_params", p.json()}});
-    prov.inputs = semloc::Json::array({semloc::inputRecord(o.histograms)});
-    auto model = semloc::trainModel(h, o.histograms, o.classifier, p, prov, o.calibration_folds);
+    std::vector<semloc::HistogramSet> hs;
+    for (const auto& h : o.histograms) hs.push_back(semloc::readHistograms(h));
+    semloc::InputOptions input;
+    input.tfidf = o.tfidf;
+    input.weight_grid = o.fusionWeightGrid();
+    // recorded only when asked for: a default model's bytes do not change
+    semloc::Json resolved = {{"classifier_params", p.json()}};
+    if (o.tfidf) resolved["tfidf"] = "smooth";
+    if (o.histograms.size() > 1) resolved["fusion_weight_grid"] = input.weight_grid;
+    semloc::Provenance prov = semloc::stageProvenance(cli.name(), o, resolved);
+    prov.inputs = semloc::Json::array();
+    for (const auto& h : o.histograms) prov.inputs.push_back(semloc::inputRecord(h));
+    auto model = semloc::trainModelOn(hs, o.histograms, o.classifier, p, prov, o.calibration_folds, input);
     semloc::writeModel(o.out, model.info, *model.classifier);
-    cli.report("fit " + o.classifier + " on " + std::to_string(h.frames.size()) + " frames of dimension " +
-               std::to_string(h.histograms.cols) + ": " + model.info.fit_info.dump());
+    semloc::Json fit_info = model.info.fit_info;
+    if (fit_info.contains("fusion")) fit_info.erase("fusion");
+    cli.report("fit " + o.classifier + " on " + std::to_string(hs[0].frames.size()) + " frames of dimension " +
+               std::to_string(model.info.dim) + ": " + fit_info.dump());
+    if (!model.info.idf.empty())
+      cli.report("tf-idf: smooth idf of " + std::to_string(model.info.tfidf_frames) +
+                 " training frames, rows L1-renormalized");
+    if (!model.info.blocks.empty()) {
+      std::string w;
+      for (const auto& b : model.info.blocks) w += (w.empty() ? "" : ", ") + b.feature + " x" + std::to_string(b.weight);
+      cli.report("early fusion of " + std::to_string(model.info.blocks.size()) + " histograms, weights by CV: " + w +
+                 " (fit_info fusion: " + model.info.fit_info["fusion"]["table"].dump() + ")");
+    }
     if (const auto& cal = model.info.calibration; cal && cal->folds > 0)
       cli.report("calibration: " + std::to_string(cal->folds) + " contiguous blocks, temperature " +
                  std::to_string(cal->fit.temperature) + " on " + cal->raw_kind + " scores (" +

@@ -1,12 +1,44 @@
 #include "semloc/stage_options.hpp"
 
+#include <cmath>
+#include <sstream>
+
 #include "semloc/error.hpp"
 
 namespace semloc {
 
 void TrainStageOptions::check() const {
   if (calibration_folds == 1) throw Error("--calibration-folds must be 0 (none) or at least 2, got 1");
+  (void)fusionWeightGrid();
 }
+
+namespace {
+
+std::vector<double> parseWeightGrid(const std::string& text, const std::string& flag) {
+  std::vector<double> out;
+  std::stringstream ss(text);
+  std::string item;
+  while (std::getline(ss, item, ',')) {
+    std::size_t used = 0;
+    double v = 0.0;
+    try {
+      v = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != item.size() || !(v > 0.0) || !std::isfinite(v))
+      throw Error(flag + ": '" + item + "' is not a positive number (in '" + text + "')");
+    out.push_back(v);
+  }
+  if (out.empty()) throw Error(flag + " is empty");
+  return out;
+}
+
+}  // namespace
+
+std::vector<double> TrainStageOptions::fusionWeightGrid() const { return parseWeightGrid(fusion_weights, "--fusion-weights"); }
+
+std::vector<double> FuseStageOptions::weightGrid() const { return parseWeightGrid(weights, "--weights"); }
 
 void ValidateStageOptions::check() const {
   if (folds < 2) throw Error("--folds must be at least 2, got " + std::to_string(folds));

@@ -47,6 +47,10 @@ TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dict
   r.model_path = model_path;
   r.model = readModel(model_path);
   const auto& info = r.model.info;
+  if (!info.blocks.empty())
+    fail(model_path, "is an early-fused model of " + std::to_string(info.blocks.size()) + " histograms (" +
+                         info.feature + "): localize runs one feature's recipe per frame, not several; classify the "
+                         "blocks' histograms instead");
   if (info.recipe.empty())
     fail(model_path, "records no recipe of its training frames (trained by an older semloc): retrain it");
   const Recipe recipe = Recipe::parse(info.recipe, model_path);

@@ -372,9 +372,20 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
 
 StageTotals classifySequence(const Model& model, const std::string& model_path, const std::string& histograms_path,
                              const Provenance& prov, const std::string& out, const StreamOptions& so) {
-  HistogramReader r(histograms_path);
-  checkHistogramsAgainstModel(model, model_path, r.header(), histograms_path);
-  SequenceHeader h = r.header();
+  return classifySequence(model, model_path, std::vector<std::string>{histograms_path}, prov, out, so);
+}
+
+StageTotals classifySequence(const Model& model, const std::string& model_path,
+                             const std::vector<std::string>& histograms_paths, const Provenance& prov,
+                             const std::string& out, const StreamOptions& so) {
+  std::vector<std::unique_ptr<HistogramReader>> readers;
+  std::vector<HistogramSet> headers;
+  for (const auto& p : histograms_paths) {
+    readers.push_back(std::make_unique<HistogramReader>(p));
+    headers.push_back(readers.back()->header());
+  }
+  checkHistogramsAgainstModel(model, model_path, headers, histograms_paths);
+  SequenceHeader h = readers[0]->header();
   h.prov = prov;
   PredictionWriter writer(out, h, model.info.classifier);
   const std::size_t n = h.frames.size();
@@ -383,10 +394,17 @@ StageTotals classifySequence(const Model& model, const std::string& model_path, 
   for (std::size_t a = 0; a < n; a += block) {
     const std::size_t b = std::min(n, a + block);
     PredictionSet p;
+    const std::string* at = &histograms_paths[0];
     try {
-      p = predictCalibrated(model, r.rows(a, b));
+      std::vector<Matrix> rows;
+      for (std::size_t i = 0; i < readers.size(); ++i) {
+        at = &histograms_paths[i];
+        rows.push_back(readers[i]->rows(a, b));
+      }
+      at = &histograms_paths[0];
+      p = predictCalibrated(model, rows.size() == 1 ? rows[0] : concatColumns(rows));
     } catch (const Error& e) {
-      fail(histograms_path, e.what());
+      fail(*at, e.what());
     }
     writer.append(p);
     progress.advance(b - a);

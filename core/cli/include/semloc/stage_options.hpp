@@ -94,16 +94,23 @@ struct EncodeStageOptions {
 };
 
 /// train: records classifier and calibration_folds (the stage adds
-/// classifier_params, where --seed ends up).
+/// classifier_params, where --seed ends up, and "tfidf" / "fusion_weight_grid"
+/// only when TF-IDF / several --histograms ask for them).
 struct TrainStageOptions {
-  std::string histograms, classifier;
+  std::vector<std::string> histograms;  // one, or several: early fusion (same frames, in order)
+  std::string classifier;
   std::vector<std::string> params;  // --param KEY=VALUE of the classifier
   std::string out;
   std::optional<std::uint64_t> seed;
   int calibration_folds = 5;
+  bool tfidf = false;
+  std::string fusion_weights = "0.25,0.5,1,2,4";
   template <class F>
   void fields(F&& f) {
-    f(histograms, Opt("--histograms", "histograms artifact (.h5) from encode or describe (global)").required());
+    f(histograms, Opt("--histograms", "histograms artifact (.h5) from encode or describe (global); repeat it for "
+                                      "early fusion: the blocks are concatenated in this order, block b times a "
+                                      "weight chosen by the classifier's CV (docs/fusion.md)")
+                      .required());
     f(classifier, Opt("--classifier", "classifier plug-in (see below)").required().record("classifier"));
     f(params, Opt("--param", "classifier parameter KEY=VALUE (repeatable; see below)").typeName("KEY=VALUE").takeAll());
     f(out, Opt("--out", "model artifact (.h5) to write").required());
@@ -115,21 +122,52 @@ struct TrainStageOptions {
           .nonNegative()
           .showDefault()
           .record("calibration_folds"));
+    f(tfidf, Opt("--tfidf", "TF-IDF weighting of bag-of-words histograms (bow/soft): idf = ln((1+N)/(1+df)) + 1 "
+                            "from the training frames, stored in the model, then each row L1-renormalized"));
+    f(fusion_weights, Opt("--fusion-weights", "early fusion: candidate weights of histograms 2.. relative to the "
+                                              "first (comma-separated, > 0), searched one block after the other")
+                          .showDefault());
   }
-  /// --calibration-folds 1 is no split.
+  /// --calibration-folds 1 is no split; the weights parse.
   void check() const;
+  std::vector<double> fusionWeightGrid() const;
 };
 
 /// classify: nothing of its own recorded (the stage records the model's
 /// classifier, classifier_params and fit_info).
 struct ClassifyStageOptions {
-  std::string model, histograms, out;
+  std::string model;
+  std::vector<std::string> histograms;  // several for an early-fused model, in its order
+  std::string out;
   template <class F>
   void fields(F&& f) {
     f(model, Opt("--model", "model artifact (.h5) from train").required());
-    f(histograms, Opt("--histograms", "histograms artifact (.h5) of the test sequence").required());
+    f(histograms, Opt("--histograms", "histograms artifact (.h5) of the test sequence (an early-fused model: "
+                                      "repeated, one per block, in the order train was given them)")
+                      .required());
     f(out, Opt("--out", "predictions artifact (.h5) to write").required());
   }
+};
+
+/// fuse: the stage records the grid and what it chose (weights, out-of-fold table).
+struct FuseStageOptions {
+  std::vector<std::string> predictions, models;
+  std::string weights = "0.25,0.5,1,2,4";
+  std::string out;
+  template <class F>
+  void fields(F&& f) {
+    f(predictions, Opt("--predictions", "calibrated predictions artifact (.h5) from classify, repeated (>= 2), "
+                                        "all of the same frames")
+                       .required());
+    f(models, Opt("--model", "the model (.h5) each --predictions was made with, repeated in the same order (its "
+                             "out-of-fold training scores choose the weights)")
+                  .required());
+    f(weights, Opt("--weights", "candidate weights of models 2.. relative to the first (comma-separated, > 0), "
+                                "searched one model after the other")
+                   .showDefault());
+    f(out, Opt("--out", "fused predictions artifact (.h5) to write").required());
+  }
+  std::vector<double> weightGrid() const;
 };
 
 /// smooth: the stage records what the smoothing resolved (method, reset_gap

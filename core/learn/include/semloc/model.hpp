@@ -18,6 +18,16 @@
 //                                     cv_scores float32[N, C] (their calibrated scores), cv_fold int32[N]
 //                                     (block of each training frame). Absent in models of older semlocs:
 //                                     their scores are then the classifier's own.
+// Only in models that ask for them (absent in default models, whose bytes are unchanged):
+//   /tfidf                 group      (train --tfidf) attributes form ("smooth"), frames (int: N the df counted);
+//                                     idf float64[dim] (1 on the columns of a block it does not weight),
+//                                     blocks uint8[B] (1 = that block is TF-IDF weighted; B = 1 without /inputs)
+//   /inputs                group      (early fusion: train with B >= 2 --histograms) the blocks of the input,
+//                                     in order, B each: feature, encoding, detector, codebook, recipe string[B],
+//                                     dim int64[B], weight float64[B]; the root's dim is their sum, its encoding
+//                                     "fused", feature/detector the blocks' joined with '+', codebook/recipe ""
+// A model's input row is the concatenation of the blocks' histogram rows, block b
+// TF-IDF weighted and L1-renormalized (if /tfidf says so), then times weight[b] (modelInput).
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -30,6 +40,13 @@
 #include "semloc/schema.hpp"
 
 namespace semloc {
+
+/// One histograms artifact of an early-fused model's input, in input order.
+struct InputBlock {
+  std::string feature, encoding, detector, codebook, recipe;  // of its histograms (HistogramSet fields)
+  std::uint32_t dim = 0;
+  double weight = 1.0;  // its scale in the concatenation (block 0: 1)
+};
 
 struct ModelInfo {
   Provenance prov;
@@ -47,6 +64,14 @@ struct ModelInfo {
   /// temperature scaling of the scores, with the out-of-fold predictions of
   /// the training walk it was fitted on (smoothing tunes itself on them)
   std::optional<Calibration> calibration;
+  /// early fusion: the B >= 2 histograms blocks of the input (empty: one histograms artifact, the fields above)
+  std::vector<InputBlock> blocks;
+  /// TF-IDF (empty: none): idf of every input column, and which blocks it weights (max(1, B) flags)
+  std::vector<double> idf;
+  std::vector<std::uint8_t> tfidf_blocks;
+  std::uint64_t tfidf_frames = 0;  // N the document frequencies were counted over
+  /// The number of histograms artifacts the model reads (1 or blocks.size()).
+  std::size_t inputCount() const { return blocks.empty() ? 1 : blocks.size(); }
 };
 
 /// 1 for each of the C classes that occurs in the training labels.
@@ -79,14 +104,60 @@ void requireLabels(const HistogramSet& h, const std::string& path);
 Model trainModel(const HistogramSet& h, const std::string& histograms_path, const std::string& classifier,
                  const Params& params, const Provenance& prov, int calibration_folds = 5);
 
+/// How train builds the model's input from one or several histograms artifacts.
+struct InputOptions {
+  /// TF-IDF weighting of BoW blocks (bow/soft encodings): idf_w = ln((1 + N) / (1 + df_w)) + 1 (scikit-learn's
+  /// smooth_idf form of Sivic & Zisserman's log(N / df_w)), df_w = training frames with bin w > 0; each row of a
+  /// weighted block is then L1-renormalized. Global blocks of a fused input are left as they are; a
+  /// signed/other encoding, or an input with no BoW block, is refused.
+  bool tfidf = false;
+  /// early fusion: candidate weights of blocks 2.. relative to block 1 (weight 1), searched coordinate-wise
+  std::vector<double> weight_grid = {0.25, 0.5, 1.0, 2.0, 4.0};
+};
+
+/// Document frequencies -> the smooth idf of every column of x (see InputOptions::tfidf).
+std::vector<double> smoothIdf(const Matrix& x);
+
+/// The classifier's input from the histogram rows `raw` (the blocks' rows
+/// concatenated, info.dim columns): each block TF-IDF weighted and
+/// L1-renormalized when the model says so, then times its weight. The
+/// identity (a copy) for a model of one histograms artifact without TF-IDF.
+Matrix modelInput(const ModelInfo& info, const Matrix& raw);
+/// True when modelInput is not the identity.
+bool transformsInput(const ModelInfo& info);
+
+/// Several histograms artifacts (B >= 1, files named by `paths`): the same
+/// frames in the same order with the same labels and classes, else refused
+/// naming the file. B = 1 without TF-IDF is trainModel, byte for byte. B >= 2
+/// (early fusion): the blocks' weights are chosen first, each candidate
+/// scored by the classifier's own cross-validation accuracy on the
+/// concatenated training input (fit_info "cv_accuracy", the svm's block CV
+/// over its C x gamma grid; a classifier that reports none: crossValidate,
+/// 5 contiguous blocks, pooled accuracy). Block 1 keeps weight 1; blocks
+/// 2..B, in order, each try every grid weight with the others fixed (at 1 or
+/// the weight already chosen): one coordinate-wise sweep; ties go to the
+/// weight nearest 1 (|log w|), then the smaller. fit_info then holds
+/// "fusion": {blocks, weights, grid, metric, table: [{block, weights, cv_accuracy}]}.
+Model trainModelOn(const std::vector<HistogramSet>& h, const std::vector<std::string>& paths,
+                   const std::string& classifier, const Params& params, const Provenance& prov,
+                   int calibration_folds, const InputOptions& input);
+
 /// The classifier's predictions, its scores calibrated with the model's
 /// temperature (kind "calibrated") when the model has a calibration, else
 /// its own. Labels are the classifier's.
+/// x: the histogram rows as read (modelInput is applied here).
 PredictionSet predictCalibrated(const Model& m, const Matrix& x);
 
 /// Throws naming both files unless h (its header: dim, classes, encoding,
 /// feature, detector) is what the model was trained on.
 void checkHistogramsAgainstModel(const Model& m, const std::string& model_path, const HistogramSet& h,
                                  const std::string& histograms_path);
+/// The same for the model's inputCount() histograms artifacts, in the
+/// model's block order (a wrong count, order, codebook... is refused naming
+/// the file), which must list the same frames in the same order.
+void checkHistogramsAgainstModel(const Model& m, const std::string& model_path, const std::vector<HistogramSet>& h,
+                                 const std::vector<std::string>& histograms_paths);
+/// The rows of several blocks side by side (same row count), in order.
+Matrix concatColumns(const std::vector<Matrix>& blocks);
 
 }  // namespace semloc

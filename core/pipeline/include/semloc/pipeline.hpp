@@ -149,5 +149,10 @@ std::vector<float> encodeFrame(const float* descriptors, std::size_t rows, const
 /// block of frames; the histograms are checked against the model first.
 StageTotals classifySequence(const Model& model, const std::string& model_path, const std::string& histograms_path,
                              const Provenance& prov, const std::string& out, const StreamOptions& so = {});
+/// The same over the several histograms artifacts of an early-fused model,
+/// in the model's block order (checkHistogramsAgainstModel), read side by side.
+StageTotals classifySequence(const Model& model, const std::string& model_path,
+                             const std::vector<std::string>& histograms_paths, const Provenance& prov,
+                             const std::string& out, const StreamOptions& so = {});
 
 }  // namespace semloc
