@@ -25,6 +25,7 @@ PipelineDecl declare() {
       {"encode", "one Bag-of-Words histogram per frame", true, "1G"},
       {"train", "a classifier fitted on the training histograms", true, "4G"},
       {"classify", "the test frames' predictions", true, "1G"},
+      {"fuse", "late fusion of several models' calibrated predictions", false, ""},
       {"smooth", "temporal smoothing of the predictions along the walk", true, "512M", true},
       {"score", "report.json, report.md and the confusion matrix", true, "512M", true},
       {"validate", "block cross-validation of a classifier's parameters on one sequence", false, ""},
