@@ -81,12 +81,16 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 // model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
 //            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
 //            fit_info (JSON), dim, encoding, feature, detector, codebook, recipe (of the training histograms).
-//            Read and written by semloc/model.hpp.
+//            Read and written by semloc/model.hpp. Only when train asks for them: /tfidf (--tfidf:
+//            attributes form, frames; idf float64[dim], blocks int32[B]) and /inputs (early fusion, B >= 2
+//            --histograms: feature, encoding, detector, codebook, recipe string[B], dim int64[B], weight
+//            float64[B]); see model.hpp.
 //   svm /model: libsvm_model (string: libsvm's own model text, support vectors numbered 1..n_sv),
 //            support_vectors float32[n_sv,D], sv_train_index int64[n_sv], class_index int32[n_labels] (libsvm label order);
 //            attributes gamma, gamma_scale, C, mean_chi2, dim, n_classes, probability
 //   knn /model: train float32[N,D], labels int32[N]; attributes k, distance, dim, n_classes
 // predictions: /predicted int32[N], /scores float32[N,C]; attributes classifier, score_kind
+//            (fuse, late fusion: classifier "fuse", score_kind "calibrated"; semloc/late_fusion.hpp)
 }  // namespace schema
 
 struct ClassList {
