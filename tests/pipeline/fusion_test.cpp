@@ -95,6 +95,9 @@ TEST_F(Fusion, EarlyFusionTrainRecordsWeightsAndClassifyTakesTheSameList) {
                   p("g-test.h5") + " --out " + p("bad.h5") + " 2>&1"),
               "o-test.h5", "other-words");
   EXPECT_FALSE(std::filesystem::exists(p("bad.h5")));
+  // localize runs one feature's recipe: a fused model is refused
+  expectFails(run(bin("localize") + " --model " + p("m.h5") + " " + p("none.pcd") + " 2>&1"), "m.h5",
+              "early-fused model of 3 histograms");
   // train: blocks of another walk refused
   expectFails(run(train + " --histograms " + p("a-train.h5") + " --histograms " + p("b-test.h5") + " --out " +
                   p("bad.h5") + " 2>&1"),
