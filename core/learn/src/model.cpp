@@ -210,9 +210,11 @@ Model readModel(const std::string& path) {
     fail(path, "classifier '" + m.classifier + "' is not known to this semloc");
   const auto& info = ClassifierRegistry::instance().get(m.classifier);
   if (!m.classifier_params.is_object()) fail(path, "classifier_params is not a JSON object");
+  // A parameter the model does not record was added to the plug-in after the
+  // model was trained (svm's kernel): it had the parameter's default then,
+  // which the plug-in's load() checks against its own attributes.
   for (const auto& spec : info.params)
-    if (!m.classifier_params.contains(spec.name))
-      fail(path, "classifier_params lacks parameter '" + spec.name + "' of classifier " + m.classifier);
+    if (!m.classifier_params.contains(spec.name)) m.classifier_params[spec.name] = spec.default_value;
   try {
     out.classifier = info.make(Params(m.classifier_params));
     out.classifier->load(root.openGroup("model"));

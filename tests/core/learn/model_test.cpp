@@ -384,3 +384,21 @@ TEST(ModelFusion, BlocksOfOtherFramesAreRefusedNamingTheFile) {
   e = semloc::test::errorOf([&] { trainModelOn({t.a, u.b}, {"a.h5", "u.h5"}, "knn", p, {}, 0, {}); });
   EXPECT_NE(e.find("u.h5"), std::string::npos) << e;
 }
+
+// A model trained before a parameter existed (svm's kernel) does not record
+// it: it is read with the parameter's default, which it had, and predicts as
+// it did.
+TEST(Model, AParameterAddedSinceTheModelWasWrittenTakesItsDefault) {
+  TempDir dir("model-old");
+  auto train = semloc::test::toyData(3, 20, 10, 0.6, 31), test = semloc::test::toyData(3, 15, 10, 0.6, 32);
+  const HistogramSet h = semloc::test::toHistogramSet(train, 3, "seqA");
+  Provenance prov;
+  prov.stage = "train";
+  Model m = trainModel(h, "train.h5", "svm", resolveClassifierParams("svm", {"cv_folds=3"}, 5), prov);
+  ASSERT_TRUE(m.info.classifier_params.contains("kernel"));
+  m.info.classifier_params.erase("kernel");
+  writeModel(dir / "old.h5", m.info, *m.classifier);
+  const Model back = readModel(dir / "old.h5");
+  EXPECT_EQ(back.info.classifier_params.at("kernel"), "chi2");
+  EXPECT_EQ(back.classifier->predict(test.x).label, m.classifier->predict(test.x).label);
+}
