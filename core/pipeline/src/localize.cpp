@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <tuple>
 
 #include "semloc/error.hpp"
 #include "semloc/normals.hpp"
@@ -49,9 +50,13 @@ TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dict
   const auto& info = r.model.info;
   if (info.recipe.empty())
     fail(model_path, "records no recipe of its training frames (trained by an older semloc): retrain it");
-  const Recipe recipe = Recipe::parse(info.recipe, model_path);
   r.global = info.encoding == "global";
-  if (!r.global && info.encoding != "bow") fail(model_path, "unknown encoding '" + info.encoding + "'");
+  if (!r.global && !EncoderRegistry::instance().has(info.encoding))
+    fail(model_path, "unknown encoding '" + info.encoding + "'");
+  // a local model's recipe: the description's (the dictionary's) and the encoding
+  std::string description = info.recipe;
+  if (!r.global) std::tie(description, r.encoding) = splitEncodingRecipe(info.recipe, info.encoding, model_path);
+  const Recipe recipe = Recipe::parse(description, model_path);
   r.feature = recipe.feature;
   if (r.feature != info.feature)
     fail(model_path, "recipe feature " + r.feature + " is not the model's feature " + info.feature);
@@ -72,11 +77,19 @@ TrainedRun loadTrainedRun(const std::string& model_path, const std::string& dict
     if (!info.codebook.empty() && d.codebook() != info.codebook)
       fail(r.dictionary_path, "is dictionary " + d.codebook() + " but the model " + model_path +
                                   " was trained on histograms of dictionary " + info.codebook);
-    if (d.recipe != info.recipe)
+    if (d.recipe.empty() || Json::parse(d.recipe) != Json::parse(description))
       fail(r.dictionary_path, "was trained on descriptors made differently (" + d.recipe + ") from the model " +
-                                  model_path + "'s (" + info.recipe + ")");
-    if (d.k != info.dim) fail(r.dictionary_path, "has K = " + std::to_string(d.k) + " but the model " + model_path +
-                                                   " has dimension " + std::to_string(info.dim));
+                                  model_path + "'s (" + description + ")");
+    std::size_t dim = 0;
+    try {
+      dim = FrameEncoder(r.encoding, d, r.camera).dim();
+    } catch (const Error& e) {
+      fail(r.dictionary_path, "encoder " + r.encoding.encoder + " of the model " + model_path + ": " + e.what());
+    }
+    if (dim != info.dim)
+      fail(r.dictionary_path, "has K = " + std::to_string(d.k) + ", so the model " + model_path + "'s encoding " +
+                                  r.encoding.toJson().dump() + " has dimension " + std::to_string(dim) +
+                                  ", but the model has dimension " + std::to_string(info.dim));
   }
   return r;
 }
@@ -98,6 +111,7 @@ Localizer::Localizer(TrainedRun run, const std::string& smooth, const SmoothGrid
     checkDictionaryFits(run_.feature, static_cast<std::size_t>(feature_->dim()), *run_.dictionary, run_.model_path,
                         run_.dictionary_path);
     keypoints_of_ = "detector " + run_.detector;
+    encoder_ = std::make_unique<FrameEncoder>(run_.encoding, *run_.dictionary, run_.camera);
   }
   choice_.method = "none";
   if (smooth != "none") {
@@ -150,7 +164,22 @@ Localization Localizer::localize(const std::string& path) {
     out.ms.describe = msSince(t);
     out.descriptors = o.keypoint.size();
     t = Clock::now();
-    row = encodeFrame(o.values.data(), out.descriptors, *run_.dictionary);
+    row.assign(encoder_->dim(), 0.f);
+    if (run_.encoding.pyramid.none()) {
+      encoder_->encode(o.values.data(), out.descriptors, row.data());
+    } else {
+      // the pixels are the recipe camera's, as encode places them: the frame must be at its resolution
+      if (frame.camera.width != run_.camera.width || frame.camera.height != run_.camera.height)
+        fail(path, "is " + std::to_string(frame.camera.width) + " x " + std::to_string(frame.camera.height) +
+                       " points, the model's pyramid was made on " + std::to_string(run_.camera.width) + " x " +
+                       std::to_string(run_.camera.height) + " (its recipe's camera)");
+      try {
+        encoder_->encode(o.values.data(), out.descriptors, o.keypoint.data(), k.xyz.data(), k.index.data(), k.size(),
+                         row.data());
+      } catch (const Error& e) {
+        fail(path, e.what());
+      }
+    }
     out.ms.encode = msSince(t);
   }
 

@@ -310,20 +310,137 @@ Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOpti
   return dict;
 }
 
+Json EncodingSpec::toJson() const {
+  return Json{{"encoder", encoder}, {"params", params.json()}, {"pyramid", pyramid.str()}};
+}
+
+EncodingSpec EncodingSpec::make(const std::string& encoder, const std::vector<std::string>& params,
+                                const std::string& pyramid) {
+  EncodingSpec e;
+  e.encoder = encoder;
+  const auto& reg = EncoderRegistry::instance();
+  if (!reg.has(encoder)) {
+    std::string known;
+    for (const auto& n : reg.names()) known += (known.empty() ? "" : ", ") + n;
+    throw Error("--encoder '" + encoder + "': unknown encoder (known: " + known + ")");
+  }
+  e.params = resolveParams(reg.get(encoder).params, params, "--param of encoder " + encoder);
+  reg.get(encoder).make(e.params);  // the plug-in's own checks of its parameters, now
+  e.pyramid = Pyramid::parse(pyramid);
+  return e;
+}
+
+EncodingSpec EncodingSpec::fromJson(const Json& j, const std::string& where) {
+  if (!j.is_object() || !j.contains("encoder") || !j["encoder"].is_string() || !j.contains("params") ||
+      !j["params"].is_object() || !j.contains("pyramid") || !j["pyramid"].is_string() || j.size() != 3)
+    fail(where, "recipe's \"encoding\" is not {\"encoder\": string, \"params\": object, \"pyramid\": string}: " +
+                    j.dump());
+  std::vector<std::string> overrides;
+  for (const auto& [key, value] : j["params"].items())
+    overrides.push_back(key + "=" + (value.is_string() ? value.get<std::string>() : value.dump()));
+  try {
+    return make(j["encoder"].get<std::string>(), overrides, j["pyramid"].get<std::string>());
+  } catch (const Error& e) {
+    fail(where, std::string("recipe's encoding: ") + e.what());
+  }
+}
+
+std::pair<std::string, EncodingSpec> splitEncodingRecipe(const std::string& recipe, const std::string& encoding,
+                                                         const std::string& where) {
+  EncodingSpec spec;
+  if (recipe.empty()) return {recipe, spec};
+  Json j;
+  try {
+    j = Json::parse(recipe);
+  } catch (const Json::exception& e) {
+    fail(where, std::string("recipe is not JSON: ") + e.what());
+  }
+  if (j.is_object() && j.contains("encoding") && j["encoding"].is_object()) {
+    spec = EncodingSpec::fromJson(j["encoding"], where);
+    j.erase("encoding");
+  }
+  if (spec.encoder != encoding)
+    fail(where, "encoding '" + encoding + "' but its recipe's encoder is '" + spec.encoder + "'");
+  return {j.dump(), spec};
+}
+
+FrameEncoder::FrameEncoder(const EncodingSpec& spec, const Dictionary& dict, const Camera& camera)
+    : encoder_(EncoderRegistry::instance().get(spec.encoder).make(spec.params)),
+      pyramid_(spec.pyramid),
+      camera_(camera),
+      ddim_(dict.dim) {
+  encoder_->prepare(dict);
+  dim_ = encoder_->dim() * (pyramid_.none() ? 1 : pyramid_.cells());
+}
+
+FrameEncoder::~FrameEncoder() = default;
+
+void FrameEncoder::encode(const float* x, std::size_t rows, float* out) const {
+  if (!pyramid_.none()) throw Error("internal: a pyramid encoding without the keypoints");
+  encoder_->encode(x, rows, out);
+}
+
+void FrameEncoder::encode(const float* x, std::size_t rows, const std::int64_t* keypoint, const float* xyz,
+                          const std::int64_t* index, std::size_t keypoints, float* out) const {
+  if (pyramid_.none()) {
+    encoder_->encode(x, rows, out);
+    return;
+  }
+  std::vector<PixelPosition> pos(rows);
+  for (std::size_t i = 0; i < rows; ++i) {
+    const std::int64_t k = keypoint[i];
+    if (k < 0 || static_cast<std::uint64_t>(k) >= keypoints)
+      throw Error("descriptor " + std::to_string(i) + " has keypoint index " + std::to_string(k) + ", the frame has " +
+                  std::to_string(keypoints) + " keypoints");
+    pos[i] = keypointPosition(xyz + 3 * k, index[k], camera_);
+  }
+  encodePyramid(*encoder_, pyramid_, x, rows, ddim_, pos.data(), camera_.width, camera_.height, out);
+}
+
 std::vector<float> encodeFrame(const float* x, std::size_t rows, const Dictionary& dict) {
-  const std::size_t k = dict.k;
-  std::vector<std::uint32_t> label(rows);
-  assignNearest(x, rows, dict.centroids.data(), k, dict.dim, label.data());  // = nearestCentroid row by row
-  std::vector<std::uint64_t> count(k, 0);
-  for (auto l : label) ++count[l];
-  std::vector<float> row(k, 0.f);
-  if (rows == 0) return row;
-  for (std::size_t c = 0; c < k; ++c) row[c] = static_cast<float>(double(count[c]) / double(rows));
+  FrameEncoder e(EncodingSpec{}, dict, Camera{});
+  std::vector<float> row(e.dim());
+  e.encode(x, rows, row.data());
   return row;
 }
 
 StageTotals encodeHistograms(const std::string& descriptors_path, const Dictionary& dict, const Provenance& prov,
                              const std::string& out, const StreamOptions& so) {
+  return encodeHistograms(descriptors_path, dict, prov, out, so, EncodingSpec{}, "");
+}
+
+namespace {
+
+/// The keypoints artifact of a pyramid encoding: the descriptors' sequence,
+/// frame for frame, with the keypoint counts the descriptors record.
+void checkKeypointsMatch(const KeypointReader& kr, const DescriptorHeader& d, const std::string& keypoints_path,
+                         const std::string& descriptors_path) {
+  const auto& k = kr.header();
+  const std::string both = " (descriptors " + descriptors_path + ")";
+  if (k.sequence != d.sequence)
+    fail(keypoints_path, "is sequence '" + k.sequence + "', the descriptors are of '" + d.sequence + "'" + both);
+  if (k.frames.size() != d.frames.size())
+    fail(keypoints_path, "has " + std::to_string(k.frames.size()) + " frames, the descriptors " +
+                             std::to_string(d.frames.size()) + both);
+  if (!d.detector.empty() && k.detector != d.detector)
+    fail(keypoints_path, "has keypoints of detector " + k.detector + ", the descriptors were made at " + d.detector +
+                             "'s" + both);
+  for (std::size_t i = 0; i < k.frames.size(); ++i) {
+    if (k.frames.id[i] != d.frames.id[i])
+      fail(keypoints_path, "frame " + std::to_string(i) + " is '" + k.frames.id[i] + "', the descriptors' is '" +
+                               d.frames.id[i] + "'" + both);
+    const std::uint64_t n = k.offsets[i + 1] - k.offsets[i];
+    if (i < d.keypoints.size() && n != d.keypoints[i])
+      fail(keypoints_path, "frame '" + k.frames.id[i] + "' has " + std::to_string(n) +
+                               " keypoints, the descriptors were made at " + std::to_string(d.keypoints[i]) + both);
+  }
+}
+
+}  // namespace
+
+StageTotals encodeHistograms(const std::string& descriptors_path, const Dictionary& dict, const Provenance& prov,
+                             const std::string& out, const StreamOptions& so, const EncodingSpec& encoding,
+                             const std::string& keypoints_path) {
   DescriptorReader r(descriptors_path);
   const auto& d = r.header();
   checkDictionaryFits(d.feature, d.dim, dict, descriptors_path);
@@ -338,33 +455,85 @@ StageTotals encodeHistograms(const std::string& descriptors_path, const Dictiona
     fail(descriptors_path, "made differently from the descriptors the dictionary was trained on (" + diff +
                                "): describe both sequences with the same detector and parameters");
   }
+  const bool pyramid = !encoding.pyramid.none();
+  std::unique_ptr<KeypointReader> kr;
+  Camera camera;
+  if (pyramid) {
+    if (keypoints_path.empty())
+      throw Error("--pyramid " + encoding.pyramid.str() + " needs --keypoints (the keypoints artifact of " +
+                  descriptors_path + ")");
+    if (d.recipe.empty())
+      fail(descriptors_path, "records no recipe (described by an older semloc): its camera, where the keypoints' "
+                             "pixels are, is unknown; describe it again for a pyramid");
+    camera = Recipe::parse(d.recipe, descriptors_path).camera;
+    kr = std::make_unique<KeypointReader>(keypoints_path);
+    checkKeypointsMatch(*kr, d, keypoints_path, descriptors_path);
+  }
+  // the encoder's own check against the dictionary (fisher: a GMM), before any output
+  std::size_t cols = 0;
+  try {
+    cols = FrameEncoder(encoding, dict, camera).dim();
+  } catch (const Error& e) {
+    fail(descriptors_path, std::string("encoder ") + encoding.encoder + ": " + e.what());
+  }
   HistogramSet h;
   static_cast<SequenceHeader&>(h) = d;
   h.prov = prov;
-  h.encoding = "bow";
+  h.encoding = encoding.encoder;
   h.detector = d.detector;
   h.feature = d.feature;
   h.codebook = dict.codebook();
   h.recipe = dict.recipe;
-  h.histograms.cols = dict.k;
+  if (!encoding.plain()) {
+    Json j = dict.recipe.empty() ? Json::object() : Json::parse(dict.recipe);
+    j["encoding"] = encoding.toJson();
+    h.recipe = j.dump();
+  }
+  h.histograms.cols = cols;
   const auto [first, n] = selectFrames(h, so.frames, descriptors_path);
   const std::size_t w = inFlight(so);
   HistogramWriter writer(out, h);
   struct Slot {
-    std::vector<float> x, row;
+    std::vector<float> x, row, xyz, response;
+    std::vector<std::int64_t> keypoint, index;
+    std::unique_ptr<FrameEncoder> encoder;  // one per task, made on the slot's first frame
   };
   std::vector<Slot> slot(w);
   StageTotals t;
   Progress progress(so.progress, n);
   orderedPipeline(
-      n, w, [&, first = first](std::size_t i, std::size_t s) { r.read(first + i, first + i + 1, slot[s].x); },
-      [&](std::size_t, std::size_t s) { slot[s].row = encodeFrame(slot[s].x.data(), slot[s].x.size() / d.dim, dict); },
+      n, w,
+      [&, first = first](std::size_t i, std::size_t s) {
+        auto& sl = slot[s];
+        sl.x.clear();
+        sl.keypoint.clear();
+        r.read(first + i, first + i + 1, sl.x, pyramid ? &sl.keypoint : nullptr);
+        if (pyramid) kr->frame(first + i, sl.xyz, sl.index, sl.response);
+      },
+      [&](std::size_t i, std::size_t s) {
+        auto& sl = slot[s];
+        if (!sl.encoder) sl.encoder = std::make_unique<FrameEncoder>(encoding, dict, camera);
+        sl.row.assign(cols, 0.f);
+        const std::size_t rows = sl.x.size() / d.dim;
+        if (!pyramid) {
+          sl.encoder->encode(sl.x.data(), rows, sl.row.data());
+          return;
+        }
+        try {
+          sl.encoder->encode(sl.x.data(), rows, sl.keypoint.data(), sl.xyz.data(), sl.index.data(), sl.index.size(),
+                             sl.row.data());
+        } catch (const Error& e) {
+          fail(keypoints_path, "frame '" + h.frames.id[i] + "': " + e.what() + " (descriptors " + descriptors_path + ")");
+        }
+      },
       [&](std::size_t, std::size_t s) {
-        const std::uint64_t rows = slot[s].x.size() / d.dim;
-        writer.append(slot[s].row.data(), rows);
+        auto& sl = slot[s];
+        const std::uint64_t rows = sl.x.size() / d.dim;
+        writer.append(sl.row.data(), rows);
         t.descriptors += rows;
         t.empty_frames += rows == 0;
-        slot[s] = {};
+        sl.x = {};
+        sl.row = {};
         progress.advance();
       });
   return complete(writer, progress, t, n);

@@ -82,15 +82,27 @@ struct ClusterStageOptions {
   }
 };
 
-/// encode: nothing recorded (K is the histograms' dim attribute, from the dictionary).
+/// encode: nothing recorded by the binder (K is the histograms' dim attribute,
+/// from the dictionary); an encoding other than plain bow is recorded by the
+/// stage as "encoding": {encoder, params, pyramid}, so the default run's
+/// artifact stays what it was.
 struct EncodeStageOptions {
   std::string descriptors, dictionary, out;
+  std::string encoder = "bow", pyramid = "none", keypoints;
+  std::vector<std::string> params;  // --param KEY=VALUE of the encoder
   template <class F>
   void fields(F&& f) {
     f(descriptors, Opt("--descriptors", "descriptors artifact of a sequence").required());
     f(dictionary, Opt("--dictionary", "dictionary artifact from cluster").required());
     f(out, Opt("--out", "histograms artifact to write (.h5)").required());
+    f(encoder, Opt("--encoder", "encoder plug-in (see above)").showDefault());
+    f(params, Opt("--param", "encoder parameter, repeatable (see above)").typeName("KEY=VALUE").takeAll());
+    f(pyramid, Opt("--pyramid", "spatial pyramid: none | spm (= 1x1,2x2,1x3) | COLSxROWS,... [+depth[=E1,E2,...]]")
+                   .showDefault());
+    f(keypoints, Opt("--keypoints", "keypoints artifact the descriptors were made at (required with --pyramid)"));
   }
+  /// The encoder, its parameters and the pyramid resolve; --keypoints iff a pyramid.
+  void check() const;
 };
 
 /// train: records classifier and calibration_folds (the stage adds

@@ -19,6 +19,7 @@
 
 #include "semloc/cloud.hpp"
 #include "semloc/model.hpp"
+#include "semloc/pipeline.hpp"
 #include "semloc/plugins.hpp"
 #include "semloc/schema.hpp"
 #include "semloc/smooth.hpp"
@@ -33,6 +34,7 @@ struct TrainedRun {
   std::string detector, feature;
   Params detector_params, feature_params, normal_params;
   Camera camera;
+  EncodingSpec encoding;                    // local models: the model recipe's encoding (plain bow when it has none)
 };
 
 /// Loads the model and (BoW) its dictionary: `dictionary_path` when given,
@@ -83,6 +85,7 @@ class Localizer {
   TrainedRun run_;
   std::unique_ptr<Detector> detector_;
   std::unique_ptr<Feature> feature_;
+  std::unique_ptr<FrameEncoder> encoder_;  // local models: the model's encoder and pyramid
   std::string keypoints_of_;  // whose keypoints, in describeFrame's errors: "detector NAME"
   std::unique_ptr<OnlineSmoother> smoother_;
   SmoothChoice choice_;

@@ -6,6 +6,7 @@
 // memory at once, so memory does not grow with the number of frames and the
 // output does not depend on the thread count or on in_flight.
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "semloc/manifest.hpp"
 #include "semloc/model.hpp"
 #include "semloc/plugins.hpp"
+#include "semloc/pyramid.hpp"
 #include "semloc/schema.hpp"
 
 namespace semloc {
@@ -136,13 +138,77 @@ StageTotals mergeShards(const std::vector<std::string>& shards, const std::strin
 Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOptions& o, const Provenance& prov,
                            const StreamOptions& so = {});
 
-/// encode: one L1-normalized BoW histogram per frame (zero row for a frame
-/// without descriptors), reading the descriptors frame by frame.
+/// How encode turns a frame's descriptors into its row (docs/encoders.md): an
+/// encoder plug-in (EncoderRegistry), its resolved parameters and a spatial
+/// pyramid. The default, plain bow without a pyramid, is what encode always
+/// wrote; any other is recorded in the histograms' recipe as
+/// "encoding": toJson() (and so in the model's, which localize reads back).
+struct EncodingSpec {
+  std::string encoder = "bow";
+  Params params;
+  Pyramid pyramid;
+  bool plain() const { return encoder == "bow" && pyramid.none(); }
+  /// {"encoder", "params", "pyramid": Pyramid::str()}.
+  Json toJson() const;
+  /// Resolves --encoder, --param KEY=VALUE and --pyramid; throws Error naming
+  /// the option (an unknown encoder lists the known ones).
+  static EncodingSpec make(const std::string& encoder, const std::vector<std::string>& params,
+                           const std::string& pyramid);
+  /// The inverse of toJson (parameters resolved again, so a recorded one
+  /// this semloc does not know is refused); errors name `where`.
+  static EncodingSpec fromJson(const Json& j, const std::string& where);
+};
+
+/// A histograms or model recipe split in two: the description's recipe (what
+/// the dictionary records, Recipe) and the encoding, read from its
+/// "encoding" key, or plain bow when the recipe has none. `encoding` is the
+/// artifact's encoding attribute, which must be the recipe's encoder. Errors
+/// name `where`.
+std::pair<std::string, EncodingSpec> splitEncodingRecipe(const std::string& recipe, const std::string& encoding,
+                                                         const std::string& where);
+
+/// One frame's encoder: the plug-in bound to the dictionary and the pyramid.
+/// One per TBB task (the plug-in is made and prepared here).
+class FrameEncoder {
+ public:
+  /// camera: the recipe's, where the keypoints' pixels are (pyramid only).
+  FrameEncoder(const EncodingSpec& spec, const Dictionary& dict, const Camera& camera);
+  ~FrameEncoder();
+  /// pyramid cells x the encoder's dim.
+  std::size_t dim() const { return dim_; }
+  bool nonNegative() const { return encoder_->nonNegative(); }
+  /// Encodes rows descriptors (dict.dim floats each) into out[0, dim()). With
+  /// a pyramid, keypoint[i] is descriptor i's index into the frame's keypoints
+  /// (xyz: 3 floats each, index: its cloud index or -1); throws Error (no
+  /// file: the caller names it) when one is out of range or has no pixel.
+  void encode(const float* x, std::size_t rows, const std::int64_t* keypoint, const float* xyz,
+              const std::int64_t* index, std::size_t keypoints, float* out) const;
+  /// The same without a pyramid (keypoints unused).
+  void encode(const float* x, std::size_t rows, float* out) const;
+
+ private:
+  std::unique_ptr<Encoder> encoder_;
+  Pyramid pyramid_;
+  Camera camera_;
+  std::size_t dim_, ddim_;
+};
+
+/// encode: one row per frame (zero row for a frame without descriptors),
+/// reading the descriptors frame by frame: plain bow, L1-normalized counts.
 StageTotals encodeHistograms(const std::string& descriptors_path, const Dictionary& dict, const Provenance& prov,
                              const std::string& out, const StreamOptions& so = {});
 
+/// encode with an encoding: its encoder and pyramid. keypoints_path: the
+/// keypoints artifact the descriptors were made from (the keypoints' pixels),
+/// required with a pyramid, checked to hold the same frames with the
+/// descriptors' keypoint counts (refused naming it otherwise).
+StageTotals encodeHistograms(const std::string& descriptors_path, const Dictionary& dict, const Provenance& prov,
+                             const std::string& out, const StreamOptions& so, const EncodingSpec& encoding,
+                             const std::string& keypoints_path);
+
 /// The histogram of one frame's descriptors (rows of dict.dim floats) against
-/// the dictionary: L1-normalized counts of the nearest words, zeros when empty.
+/// the dictionary: L1-normalized counts of the nearest words, zeros when empty
+/// (the bow encoder's).
 std::vector<float> encodeFrame(const float* descriptors, std::size_t rows, const Dictionary& dict);
 
 /// classify: predictions for every frame of a histograms artifact, block by
