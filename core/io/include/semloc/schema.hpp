@@ -75,9 +75,10 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 //            /frames/keypoints uint64[N], /frames/dropped uint32[N]; attributes detector, feature, dim
 // dictionary: /centroids float32[K,D], /cluster_size uint64[K]; attributes feature, detector, k, dim,
 //            seed, iterations, inertia, samples
-// histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
-//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim, codebook (bow: Dictionary::codebook() of the dictionary used; global: ""),
-//            recipe (JSON: how a frame is described, see DescriptorHeader::recipe; what localize redoes per frame)
+// histograms: /histograms float32[N,D] (an encoder's rows: L1-normalized BoW by default; or a global descriptor),
+//            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding (the encoder: "bow" | "soft" | "vlad" ...; "global" | "imported"), feature, detector, dim, codebook (encode: Dictionary::codebook() of the dictionary used; global: ""),
+//            recipe (JSON: how a frame is described, see DescriptorHeader::recipe; what localize redoes per frame;
+//            encode adds "encoding": {"encoder", "params", "pyramid"} unless plain bow without a pyramid, docs/encoders.md)
 // model:     /classes/{code,name}, /train/{labels int32[N], ids string[N]} (attribute sequence),
 //            /model group (classifier-specific, below); attributes classifier, classifier_params (JSON),
 //            fit_info (JSON), dim, encoding, feature, detector, codebook, recipe (of the training histograms).
@@ -181,7 +182,7 @@ struct Dictionary {
 };
 
 struct HistogramSet : SequenceHeader {
-  std::string encoding;                 // "bow" or "global"
+  std::string encoding;                 // the encoder ("bow", "soft", "vlad"...), "global" or "imported"
   std::string detector, feature;
   std::string codebook;                 // bow: the dictionary's codebook() hash; global: "" (attribute "codebook")
   std::string recipe;                   // how the frames were described (attribute "recipe", see DescriptorHeader):
