@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include "semloc/error.hpp"
+#include "semloc/pipeline.hpp"
 
 namespace semloc {
 
@@ -39,6 +40,14 @@ std::vector<double> parseWeightGrid(const std::string& text, const std::string& 
 std::vector<double> TrainStageOptions::fusionWeightGrid() const { return parseWeightGrid(fusion_weights, "--fusion-weights"); }
 
 std::vector<double> FuseStageOptions::weightGrid() const { return parseWeightGrid(weights, "--weights"); }
+
+void EncodeStageOptions::check() const {
+  (void)EncodingSpec::make(encoder, params, pyramid);
+  const bool none = Pyramid::parse(pyramid).none();
+  if (!none && keypoints.empty())
+    throw Error("--pyramid " + pyramid + " needs --keypoints: the keypoints artifact the descriptors were made at");
+  if (none && !keypoints.empty()) throw Error("--keypoints is read only with a --pyramid (it is none)");
+}
 
 void ValidateStageOptions::check() const {
   if (folds < 2) throw Error("--folds must be at least 2, got " + std::to_string(folds));
