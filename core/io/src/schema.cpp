@@ -3,6 +3,7 @@
 #include "semloc/hash.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "semloc/error.hpp"
 #include "semloc/h5io.hpp"
@@ -400,8 +401,52 @@ void writeDictionary(const std::string& path, const Dictionary& d) {
   root.attr("inertia", d.inertia);
   root.write("centroids", d.centroids, {d.k, d.dim});
   root.write("cluster_size", d.cluster_size);
+  if (d.gmm) {
+    const auto& m = *d.gmm;
+    auto g = root.group("gmm");
+    g.write("weights", m.weights, {d.k});
+    g.write("means", m.means, {d.k, d.dim});
+    g.write("variances", m.variances, {d.k, d.dim});
+    g.attr("iterations", static_cast<std::int64_t>(m.iterations));
+    g.attr("log_likelihood", m.log_likelihood);
+    g.attr("variance_floor", m.variance_floor);
+    g.attr("converged", static_cast<std::int64_t>(m.converged ? 1 : 0));
+  }
   w.commit();
 }
+
+namespace {
+
+// /gmm of a dictionary: shapes K and K x D, finite, variances > 0, weights >= 0 summing to 1 (float rounding)
+DictionaryGmm readDictionaryGmm(const H5Group& root, std::uint32_t k, std::uint32_t dim) {
+  const H5Group g = root.openGroup("gmm");
+  DictionaryGmm m;
+  std::vector<hsize_t> dims;
+  g.read("weights", m.weights, &dims);
+  if (dims.size() != 1 || dims[0] != k) g.fail("weights", "shape is not [k] (k = " + std::to_string(k) + ")");
+  for (const char* name : {"means", "variances"}) {
+    auto& v = std::string(name) == "means" ? m.means : m.variances;
+    g.read(name, v, &dims);
+    if (dims.size() != 2 || dims[0] != k || dims[1] != dim) g.fail(name, "shape does not match k x dim");
+    for (float f : v)
+      if (!std::isfinite(f)) g.fail(name, "has a value that is not finite");
+  }
+  for (float f : m.variances)
+    if (!(f > 0)) g.fail("variances", "has a variance that is not > 0 (" + std::to_string(f) + ")");
+  double sum = 0;
+  for (float f : m.weights) {
+    if (!std::isfinite(f) || f < 0) g.fail("weights", "has a weight that is negative or not finite");
+    sum += f;
+  }
+  if (std::abs(sum - 1.0) > 1e-3) g.fail("weights", "sum to " + std::to_string(sum) + ", not 1");
+  m.iterations = static_cast<std::uint64_t>(g.attrInt("iterations"));
+  m.log_likelihood = g.attrDouble("log_likelihood");
+  m.variance_floor = g.attrDouble("variance_floor");
+  m.converged = g.attrInt("converged") != 0;
+  return m;
+}
+
+}  // namespace
 
 Dictionary readDictionary(const std::string& path) {
   H5Reader r(path);
@@ -423,10 +468,16 @@ Dictionary readDictionary(const std::string& path) {
     root.fail("centroids", "shape does not match k x dim");
   root.read("cluster_size", d.cluster_size);
   expectSize(root, "cluster_size", d.cluster_size, d.k);
+  if (root.has("gmm")) d.gmm = readDictionaryGmm(root, d.k, d.dim);
   return d;
 }
 
-std::string Dictionary::codebook() const { return hashBytes(centroids.data(), centroids.size() * sizeof(float)); }
+std::string Dictionary::codebook() const {
+  if (!gmm) return hashBytes(centroids.data(), centroids.size() * sizeof(float));
+  std::vector<float> all(centroids);
+  for (const auto* v : {&gmm->weights, &gmm->means, &gmm->variances}) all.insert(all.end(), v->begin(), v->end());
+  return hashBytes(all.data(), all.size() * sizeof(float));
+}
 
 // ------------------------------------------------------------------ histograms
 HistogramWriter::HistogramWriter(const std::string& path, const HistogramSet& h)

@@ -31,6 +31,7 @@
 // holds a whole sequence's keypoints, descriptors or histograms.
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -75,6 +76,10 @@ inline constexpr const char* kFrames = "frames";     // id, cloud, label (+ per-
 //            /frames/keypoints uint64[N], /frames/dropped uint32[N]; attributes detector, feature, dim
 // dictionary: /centroids float32[K,D], /cluster_size uint64[K]; attributes feature, detector, k, dim,
 //            seed, iterations, inertia, samples
+//            with cluster --gmm also /gmm/{weights float32[K], means float32[K,D], variances float32[K,D]}
+//            (a diagonal GMM fitted by EM from the k-means result, semloc/gmm.hpp; weights sum to 1,
+//            variances > 0); /gmm attributes iterations, log_likelihood (mean per sample), variance_floor
+//            (the absolute floor), converged (0/1). Without --gmm no /gmm group: the file is unchanged.
 // histograms: /histograms float32[N,D] (L1-normalized BoW, or a global descriptor),
 //            /frames/descriptors uint64[N] (local descriptors that voted; global: 1, or 0 when the frame gave none); attributes encoding ("bow" | "global"), feature, detector, dim, codebook (bow: Dictionary::codebook() of the dictionary used; global: ""),
 //            recipe (JSON: how a frame is described, see DescriptorHeader::recipe; what localize redoes per frame)
@@ -167,6 +172,17 @@ struct DescriptorSet : DescriptorHeader {
   std::size_t count() const { return keypoint.size(); }
 };
 
+/// The diagonal Gaussian mixture of a dictionary made by cluster --gmm (/gmm).
+struct DictionaryGmm {
+  std::vector<float> weights;    // k, summing to ~1
+  std::vector<float> means;      // k*dim
+  std::vector<float> variances;  // k*dim, all > 0
+  std::uint64_t iterations = 0;  // EM iterations done
+  double log_likelihood = 0.0;   // mean per training sample
+  double variance_floor = 0.0;   // the absolute floor of the variances
+  bool converged = false;
+};
+
 struct Dictionary {
   Provenance prov;
   std::string detector, feature;
@@ -176,7 +192,9 @@ struct Dictionary {
   std::vector<std::uint64_t> cluster_size;
   std::uint64_t seed = 0, iterations = 0, samples = 0;
   double inertia = 0.0;
-  /// The dictionary's identity: XXH3-64 of its centroids' float32 bytes (hex).
+  std::optional<DictionaryGmm> gmm;     // cluster --gmm only
+  /// The dictionary's identity: XXH3-64 of its centroids' float32 bytes (hex);
+  /// with a GMM, of the centroids' then the GMM's weights, means and variances.
   std::string codebook() const;
 };
 
