@@ -268,7 +268,7 @@ StageTotals describeGlobal(const Manifest& m, const std::string& sequence, const
 }
 
 Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOptions& o, const Provenance& prov,
-                           const StreamOptions& so) {
+                           const StreamOptions& so, const std::optional<GmmOptions>& gmm) {
   DescriptorReader r(descriptors_path);
   const auto& h = r.header();
   const std::uint64_t total = h.total();
@@ -307,6 +307,17 @@ Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOpti
   dict.iterations = res.iterations;
   dict.inertia = res.inertia;
   dict.samples = res.samples;
+  if (gmm) {
+    const GmmResult g = fitGmm(sample.data(), want, h.dim, dict.centroids.data(), dict.k, *gmm);
+    DictionaryGmm& out = dict.gmm.emplace();
+    out.weights.assign(g.weights.begin(), g.weights.end());
+    out.means.assign(g.means.begin(), g.means.end());
+    out.variances.assign(g.variances.begin(), g.variances.end());
+    out.iterations = g.iterations;
+    out.log_likelihood = g.log_likelihood;
+    out.variance_floor = g.floor;
+    out.converged = g.converged;
+  }
   return dict;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "semloc/gmm.hpp"
 #include "semloc/kmeans.hpp"
 #include "semloc/import.hpp"
 #include "semloc/options.hpp"
@@ -60,7 +61,8 @@ struct MergeStageOptions {
 };
 
 /// cluster: records seed, max_iterations, tolerance, max_samples (K is the
-/// dictionary's k attribute and its centroids' shape: one place).
+/// dictionary's k attribute and its centroids' shape: one place); with --gmm
+/// the stage adds gmmRecord().
 struct ClusterStageOptions {
   std::string descriptors, out;
   KMeansOptions kmeans;
@@ -79,7 +81,24 @@ struct ClusterStageOptions {
           .showDefault()
           .record("max_samples"));
     f(out, Opt("--out", "dictionary artifact to write (.h5)").required());
+    f(gmm, Opt("--gmm", "also fit a diagonal GMM by EM from the k-means result (/gmm, for the fisher encoder)"));
+    f(gmm_iterations, Opt("--gmm-iterations", "EM iterations at most (with --gmm)").nonNegative().showDefault("30"));
+    f(gmm_tolerance, Opt("--gmm-tolerance", "stop EM when the mean log-likelihood per sample changes by less (with --gmm)")
+                         .showDefault("0.001"));
+    f(gmm_variance_floor, Opt("--gmm-variance-floor", "variances >= this x mean variance of the data (with --gmm)")
+                              .showDefault("0.001"));
   }
+  // --gmm and its options: not recorded by the fields (the default
+  // dictionary's provenance stays the same); gmmRecord() is, with --gmm only.
+  bool gmm = false;
+  std::optional<std::uint32_t> gmm_iterations;
+  std::optional<double> gmm_tolerance, gmm_variance_floor;
+  /// The EM options when --gmm is given.
+  std::optional<GmmOptions> gmmOptions() const;
+  /// {"gmm": {"iterations", "tolerance", "variance_floor"}} with --gmm, {} without.
+  Json gmmRecord() const;
+  /// --gmm-* need --gmm; floor > 0, tolerance >= 0.
+  void check() const;
 };
 
 /// encode: nothing recorded (K is the histograms' dim attribute, from the dictionary).

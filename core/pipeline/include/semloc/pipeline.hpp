@@ -6,10 +6,12 @@
 // memory at once, so memory does not grow with the number of frames and the
 // output does not depend on the thread count or on in_flight.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "semloc/gmm.hpp"
 #include "semloc/kmeans.hpp"
 #include "semloc/manifest.hpp"
 #include "semloc/model.hpp"
@@ -133,8 +135,10 @@ StageTotals mergeShards(const std::vector<std::string>& shards, const std::strin
 /// cluster: the dictionary of a descriptors artifact. The training sample
 /// (at most o.max_samples descriptors, SelectionSampler) is drawn while the
 /// file is streamed block by block: the whole file is never in memory.
+/// With `gmm`, a diagonal GMM is also fitted by EM on the same sample, from
+/// the k-means result (fitGmm), and kept in Dictionary::gmm (cluster --gmm).
 Dictionary buildDictionary(const std::string& descriptors_path, const KMeansOptions& o, const Provenance& prov,
-                           const StreamOptions& so = {});
+                           const StreamOptions& so = {}, const std::optional<GmmOptions>& gmm = std::nullopt);
 
 /// encode: one L1-normalized BoW histogram per frame (zero row for a frame
 /// without descriptors), reading the descriptors frame by frame.
