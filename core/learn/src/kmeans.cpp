@@ -466,8 +466,11 @@ class KMeansRun {
   void centreSample();
   // seeding
   void drawCandidates(std::mt19937_64& rng, std::size_t trials, std::vector<double>& cum, std::vector<std::size_t>& ids);
-  void candidatePotentials(const std::vector<std::size_t>& ids, std::vector<float>& trial_rows, std::vector<float>& cand,
+  void reachOfCandidates(std::size_t c, std::size_t T, const std::vector<float>& trial_rows);
+  double seedThreshold(float d2) const { return (bm_.upperOf(d2) * (1.0 + sg_) + sh_) * (1.0 + 1e-9); }
+  void candidatePotentials(std::size_t c, const std::vector<std::size_t>& ids, std::vector<float>& trial_rows,
                            std::vector<double>& bpot);
+  void addSeed(std::size_t c, const float* centroid, std::size_t t);
   std::size_t bestCandidate(std::size_t T, const std::vector<double>& bpot) const;
   // Lloyd
   void allocateLloyd();
@@ -495,6 +498,13 @@ class KMeansRun {
   double shift_tol_ = 0, rel_ = 0;
   BoundsMath bm_;
   std::vector<float> d2_;
+  // the seeding's bounds: a seed whose sqdist is d2 (the nearest so far); the
+  // distance from that seed beyond which a candidate provably leaves d2 as it
+  // is (sthr, about twice the real distance to it); for the step's candidates
+  // t and seeds a, the real distance from below (cdist, T x c)
+  std::vector<std::uint32_t> slabel_;
+  std::vector<double> sthr_, cdist_;
+  double sg_ = 0, sh_ = 0;  // sthr = (u (1 + g) + h)(1 + 1e-9), u the real distance to the seed from above
   std::vector<float> xc_;
   std::vector<double> nx_;
   // Lloyd's state
@@ -565,8 +575,14 @@ void KMeansRun::centreSample() {
 // ---- greedy k-means++ seeding (Arthur & Vassilvitskii; scikit-learn's
 // variant): each step draws 2 + floor(ln k) candidates with probability
 // proportional to D² and keeps the one that leaves the smallest potential.
-// Every D² is an exact sqdist; the products only skip the distances that
-// provably cannot lower it.
+// Every D² is an exact sqdist; what skips a distance only proves that it
+// cannot lower the point's D², so the potentials (summed in point order per
+// block, whatever is skipped) and the seeds are the plain algorithm's, bit
+// for bit. Two proofs: the triangle inequality (a point is nearer its seed a
+// than a candidate t when ‖t - a‖ ≥ 2 ‖x - a‖, with the rounding of sqdist
+// accounted for: sthr), which at large k leaves mostly the points near the
+// candidate; then, above kDirectSeedDim, a lower bound from the matrix
+// products, when many distances are left.
 void KMeansRun::seedPlusPlus(std::mt19937_64& rng) {
   d2_.resize(n_);
   const std::size_t first = static_cast<std::size_t>(rng() % n_);
@@ -574,17 +590,26 @@ void KMeansRun::seedPlusPlus(std::mt19937_64& rng) {
   parallelFor(n_, [&](std::size_t i) { d2_[i] = sqdist(row(i), r_.centroids.data(), dim_); }, 256);
   const std::size_t trials = 2 + static_cast<std::size_t>(std::floor(std::log(double(k_))));
   std::vector<double> cum(n_), bpot(blocks_ * trials);
-  std::vector<float> cand(trials * n_), trial_rows(trials * dim_);
+  std::vector<float> trial_rows(trials * dim_);
   std::vector<std::size_t> ids;
   rel_ = relBound(dim_);
   bm_.abs = absBound(dim_);
+  bm_.eps = 2.0 * double(dim_ + 8) * 0x1.0p-24;  // ≥ twice γ_{d+3}, sqdist's relative rounding
+  {
+    const double e = bm_.eps + 1e-12;
+    sg_ = std::sqrt((1.0 + e) / (1.0 - e));
+    sh_ = std::sqrt(2.0 * bm_.abs / (1.0 - e));
+  }
+  slabel_.assign(n_, 0);
+  sthr_.resize(n_);
+  parallelFor(n_, [&](std::size_t i) { sthr_[i] = seedThreshold(d2_[i]); }, 256);
   centreSample();
   for (std::size_t c = 1; c < k_; ++c) {
     drawCandidates(rng, trials, cum, ids);
-    candidatePotentials(ids, trial_rows, cand, bpot);
+    candidatePotentials(c, ids, trial_rows, bpot);
     const std::size_t best = bestCandidate(ids.size(), bpot);
     std::copy_n(row(ids[best]), dim_, r_.centroids.data() + c * dim_);
-    std::copy_n(cand.data() + best * n_, n_, d2_.data());
+    addSeed(c, trial_rows.data() + best * dim_, best);
   }
 }
 
@@ -610,37 +635,91 @@ void KMeansRun::drawCandidates(std::mt19937_64& rng, std::size_t trials, std::ve
   }
 }
 
-// cand[t * n + i]: point i's D² were candidate t added; bpot: their sums per block
-void KMeansRun::candidatePotentials(const std::vector<std::size_t>& ids, std::vector<float>& trial_rows,
-                                    std::vector<float>& cand, std::vector<double>& bpot) {
+// cdist of the step's T candidates (trial_rows) against seeds 0..c-1: the
+// real distance from below. A candidate t leaves the D² of point i (of seed a)
+// as it is when cdist ≥ sthr[i]: then ‖x - t‖ ≥ ‖t - a‖ - ‖x - a‖ = l with
+// l ≥ u g + h, so l²(1 - e) > u²(1 + e) + 2 abs, and the float sqdist(x, t)
+// exceeds sqdist(x, a) = d2 (BoundsMath: e and abs are sqdist's rounding).
+void KMeansRun::reachOfCandidates(std::size_t c, std::size_t T, const std::vector<float>& trial_rows) {
+  cdist_.resize(T * c);
+  parallelFor(T * c, [&](std::size_t q) {
+    const std::size_t t = q / c, a = q % c;
+    cdist_[q] = bm_.lowerOf(double(sqdist(trial_rows.data() + t * dim_, r_.centroids.data() + a * dim_, dim_)));
+  }, 256);
+}
+
+// bpot: the sums per block of the points' D² were candidate t added
+void KMeansRun::candidatePotentials(std::size_t c, const std::vector<std::size_t>& ids, std::vector<float>& trial_rows,
+                                    std::vector<double>& bpot) {
   const std::size_t T = ids.size();
   for (std::size_t t = 0; t < T; ++t) std::copy_n(row(ids[t]), dim_, trial_rows.data() + t * dim_);
+  reachOfCandidates(c, T, trial_rows);
   const Reference ref = makeReference(trial_rows.data(), T, dim_, mean_.data());
-  const bool direct = dim_ <= kDirectSeedDim;
+  const bool direct = dim_ <= kDirectSeedDim || !ref.finite;
   const double rel = rel_, abs = bm_.abs;
   parallelBlocks(n_, kBlock, [&](std::size_t b0, std::size_t b1) {
     thread_local Scratch s;
+    thread_local std::vector<char> need;
     double* pot = bpot.data() + blockOf(b0) * T;
     std::fill(pot, pot + T, 0.0);
+    if (direct) {
+      for (std::size_t i = b0; i < b1; ++i) {
+        const double* cd = cdist_.data() + slabel_[i];
+        const double thr = sthr_[i];
+        const float d = d2_[i];
+        for (std::size_t t = 0; t < T; ++t) {
+          float v = d;
+          if (cd[t * c] < thr) v = std::min(d, sqdist(row(i), trial_rows.data() + t * dim_, dim_));
+          pot[t] += v;
+        }
+      }
+      return;
+    }
     for (std::size_t r0 = b0; r0 < b1; r0 += kRows) {
       const std::size_t rows = std::min(kRows, b1 - r0);
-      const bool use_products = ref.finite && !direct;
+      need.resize(rows * T);
+      std::size_t needed = 0;
+      for (std::size_t ii = 0; ii < rows; ++ii) {
+        const double* cd = cdist_.data() + slabel_[r0 + ii];
+        const double thr = sthr_[r0 + ii];
+        for (std::size_t t = 0; t < T; ++t) needed += need[ii * T + t] = cd[t * c] < thr;
+      }
+      // the products pay when many distances are left (the values are the same either way)
+      const bool use_products = 4 * needed >= rows * T;
       if (use_products) products(row(r0), rows, ref, mean_.data(), dim_, s, centredAt(r0));
       for (std::size_t ii = 0; ii < rows; ++ii) {
         const std::size_t i = r0 + ii;
         const bool est = use_products && s.nxp[ii] < kHuge;
         for (std::size_t t = 0; t < T; ++t) {
           float v = d2_[i];
-          bool exact = true;
-          if (est) {  // skipped when even the lower bound is beyond d2[i]
-            const double nn = s.nxp[ii] + ref.norm[t];
-            const double lower = nn - 2.0 * double(s.p[ii * T + t]) - (rel * nn + abs);
-            exact = !(lower > double(d2_[i]));
+          if (need[ii * T + t]) {
+            bool exact = true;
+            if (est) {  // skipped when even the lower bound is beyond d2[i]
+              const double nn = s.nxp[ii] + ref.norm[t];
+              const double lower = nn - 2.0 * double(s.p[ii * T + t]) - (rel * nn + abs);
+              exact = !(lower > double(d2_[i]));
+            }
+            if (exact) v = std::min(d2_[i], sqdist(row(i), trial_rows.data() + t * dim_, dim_));
           }
-          if (exact) v = std::min(d2_[i], sqdist(row(i), trial_rows.data() + t * dim_, dim_));
-          cand[t * n_ + i] = v;
           pot[t] += v;
         }
+      }
+    }
+  });
+}
+
+// seed c (candidate t of the step, at `centroid`): the points it is nearer take it,
+// their D² its sqdist (the values its potential summed)
+void KMeansRun::addSeed(std::size_t c, const float* centroid, std::size_t t) {
+  const double* cd = cdist_.data() + t * c;
+  parallelBlocks(n_, kBlock, [&](std::size_t b0, std::size_t b1) {
+    for (std::size_t i = b0; i < b1; ++i) {
+      if (!(cd[slabel_[i]] < sthr_[i])) continue;
+      const float f = sqdist(row(i), centroid, dim_);
+      if (f < d2_[i]) {
+        d2_[i] = f;
+        slabel_[i] = static_cast<std::uint32_t>(c);
+        sthr_[i] = seedThreshold(f);
       }
     }
   });

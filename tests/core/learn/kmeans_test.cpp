@@ -402,3 +402,17 @@ TEST(KMeans, BoundsGiveExactlyThePlainAlgorithm) {
   o.max_iterations = 100;
   expectSameAsPlain(dup, 3, o, "duplicates");
 }
+
+TEST(KMeans, SeedingBoundsAtLargeKGiveExactlyThePlainAlgorithm) {
+  // many seeds per point: most point x candidate pairs are decided by the
+  // triangle inequality (seeding) and most points by the bounds (Lloyd); the
+  // products' bound joins in at 250 dimensions
+  KMeansOptions o;
+  o.seed = 7;
+  o.k = 300;
+  o.max_iterations = 4;
+  expectSameAsPlain(histogramRows(3000, 3, 11, 21), 33, o, "fpfh-like, k 300");
+  o.k = 120;
+  o.max_iterations = 2;
+  expectSameAsPlain(histogramRows(1200, 2, 125, 22), 250, o, "pfhrgb-like, k 120");
+}
