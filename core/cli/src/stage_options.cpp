@@ -6,6 +6,7 @@
 
 #include "semloc/error.hpp"
 #include "semloc/pipeline.hpp"
+#include "semloc/validation.hpp"
 
 namespace semloc {
 
@@ -14,33 +15,10 @@ void TrainStageOptions::check() const {
   (void)fusionWeightGrid();
 }
 
-namespace {
 
-std::vector<double> parseWeightGrid(const std::string& text, const std::string& flag) {
-  std::vector<double> out;
-  std::stringstream ss(text);
-  std::string item;
-  while (std::getline(ss, item, ',')) {
-    std::size_t used = 0;
-    double v = 0.0;
-    try {
-      v = std::stod(item, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used == 0 || used != item.size() || !(v > 0.0) || !std::isfinite(v))
-      throw Error(flag + ": '" + item + "' is not a positive number (in '" + text + "')");
-    out.push_back(v);
-  }
-  if (out.empty()) throw Error(flag + " is empty");
-  return out;
-}
+std::vector<double> TrainStageOptions::fusionWeightGrid() const { return parseGrid(fusion_weights, "train", "--fusion-weights"); }
 
-}  // namespace
-
-std::vector<double> TrainStageOptions::fusionWeightGrid() const { return parseWeightGrid(fusion_weights, "--fusion-weights"); }
-
-std::vector<double> FuseStageOptions::weightGrid() const { return parseWeightGrid(weights, "--weights"); }
+std::vector<double> FuseStageOptions::weightGrid() const { return parseGrid(weights, "fuse", "--weights"); }
 
 void EncodeStageOptions::check() const {
   (void)EncodingSpec::make(encoder, params, pyramid);

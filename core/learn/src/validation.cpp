@@ -93,6 +93,17 @@ std::vector<double> parseGrid(const std::string& text, const std::string& owner,
   return out;
 }
 
+void balancedClassWeights(const std::vector<int>& count, std::size_t n, std::vector<int>& label,
+                          std::vector<double>& weight) {
+  int present = 0;
+  for (int c : count) present += c > 0;
+  for (std::size_t c = 0; c < count.size(); ++c)
+    if (count[c] > 0) {
+      label.push_back(static_cast<int>(c));
+      weight.push_back(static_cast<double>(n) / (present * static_cast<double>(count[c])));
+    }
+}
+
 Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows) {
   Matrix out;
   out.rows = rows.size();

@@ -402,15 +402,7 @@ class Linear final : public Classifier {
     }
     std::vector<int> weight_label;
     std::vector<double> weight;
-    if (o_.balanced) {
-      int present = 0;
-      for (int c : count) present += c > 0;
-      for (int c = 0; c < n_classes; ++c)
-        if (count[c] > 0) {
-          weight_label.push_back(c);
-          weight.push_back(static_cast<double>(subset.size()) / (present * static_cast<double>(count[c])));
-        }
-    }
+    if (o_.balanced) balancedClassWeights(count, subset.size(), weight_label, weight);
     problem prob{};
     prob.l = static_cast<int>(subset.size());
     prob.n = static_cast<int>(dim_) + (o_.bias > 0.0 ? 1 : 0);

@@ -165,15 +165,7 @@ ModelPtr train(KernelRows& k, const std::vector<std::size_t>& subset, const std:
   }
   std::vector<int> weight_label;
   std::vector<double> weight;
-  if (o.balanced) {
-    int present = 0;
-    for (int c : count) present += c > 0;
-    for (int c = 0; c < n_classes; ++c)
-      if (count[c] > 0) {
-        weight_label.push_back(c);
-        weight.push_back(static_cast<double>(subset.size()) / (present * static_cast<double>(count[c])));
-      }
-  }
+  if (o.balanced) balancedClassWeights(count, subset.size(), weight_label, weight);
   svm_problem prob;
   prob.l = static_cast<int>(subset.size());
   prob.y = labels.data();

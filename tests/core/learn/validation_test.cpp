@@ -261,3 +261,31 @@ TEST(Validation, FoldWhoseTrainingPartHasOneClassNamesTheFold) {
   const auto r = crossValidate(t.x, t.y, 2, "knn", resolveParams(knn.params, {"k=1"}, "knn"), 3, "blocks", 1);
   EXPECT_EQ(r.fold[2].accuracy, 0.0);
 }
+
+// scikit-learn's compute_class_weight("balanced", classes=[0, 2], y=[0, 0, 0, 2]) is [0.6667, 2]:
+// n / (classes present * count), classes with no row left out.
+TEST(Validation, BalancedClassWeightsAreScikitLearns) {
+  std::vector<int> label{7};
+  std::vector<double> weight{0.5};
+  balancedClassWeights({3, 0, 1}, 4, label, weight);  // appends after what is there
+  ASSERT_EQ(label, (std::vector<int>{7, 0, 2}));
+  ASSERT_EQ(weight.size(), 3u);
+  EXPECT_DOUBLE_EQ(weight[1], 4.0 / 6.0);
+  EXPECT_DOUBLE_EQ(weight[2], 2.0);
+  label.clear();
+  weight.clear();
+  balancedClassWeights({2, 2, 2}, 6, label, weight);  // balanced classes: all 1
+  EXPECT_EQ(weight, (std::vector<double>{1.0, 1.0, 1.0}));
+}
+
+TEST(Validation, ParseGridNamesTheOwnerAndTheItem) {
+  EXPECT_EQ(parseGrid("0.5,1, 2", "train", "--fusion-weights"), (std::vector<double>{0.5, 1.0, 2.0}));
+  for (const char* bad : {"", "1,0", "1,-2", "1,x", "1,,2", "nan", "inf"}) {
+    try {
+      parseGrid(bad, "train", "--fusion-weights");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("train: --fusion-weights"), std::string::npos) << e.what();
+    }
+  }
+}

@@ -58,6 +58,13 @@ std::vector<int> makeFolds(const std::vector<std::int32_t>& y, int n_classes, in
 /// "<owner>: <name>: '<item>' is not a positive number (<name>=<text>)".
 std::vector<double> parseGrid(const std::string& text, const std::string& owner, const std::string& name);
 
+/// Balanced class weights (scikit-learn's class_weight="balanced": n / (classes
+/// present * count of the class)) for libsvm's and liblinear's weight_label /
+/// weight arrays: count[c] is how many of the n training rows have class c;
+/// classes with no row get no weight. Appends to label and weight.
+void balancedClassWeights(const std::vector<int>& count, std::size_t n, std::vector<int>& label,
+                          std::vector<double>& weight);
+
 /// The rows `rows` of x, in that order.
 Matrix selectRows(const Matrix& x, const std::vector<std::size_t>& rows);
 
