@@ -4,6 +4,9 @@
 //
 //   bench-frame FRAME.pcd FEATURE [SURFACE_VOXEL] [RUNS]
 //
+// SURFACE_VOXEL "-": the feature's defaults (for features without that
+// parameter: narf, esf).
+//
 // Prints one line: "feature=F surface_voxel=V keypoints=N one=S1 two=S2" (wall
 // seconds of read + normals + describe).
 #include <tbb/global_control.h>
@@ -13,6 +16,7 @@
 #include <cstdio>
 #include <exception>
 #include <string>
+#include <vector>
 
 #include "semloc/cloud.hpp"
 #include "semloc/normals.hpp"
@@ -37,7 +41,7 @@ int main(int argc, char** argv) {
     const auto& di = DetectorRegistry::instance().get("us");
     const auto kps = di.make(resolveParams(di.params, {}, "us"))->detect(frame);
     const auto& fi = FeatureRegistry::instance().get(feature);
-    const Params fp = resolveParams(fi.params, {"surface_voxel=" + voxel}, feature);
+    const Params fp = resolveParams(fi.params, voxel == "-" ? std::vector<std::string>{} : std::vector<std::string>{"surface_voxel=" + voxel}, feature);
     const Params np = resolveParams(normalParamSpecs(), {}, "normals");
     double best[3] = {1e30, 1e30, 1e30};
     for (int r = 0; r < runs; ++r)

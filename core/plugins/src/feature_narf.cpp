@@ -5,9 +5,11 @@
 #include <pcl/features/narf.h>
 
 #include <memory>
+#include <vector>
 
 #include "semloc/error.hpp"
 #include "semloc/feature_support.hpp"
+#include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
 
 namespace semloc {
@@ -29,33 +31,50 @@ class NarfFeature final : public Feature {
     const Cloud& c = *in.frame.cloud;
     if (c.height < 2) fail(in.frame.path, "feature narf needs an organized cloud");
     auto ri = makeRangeImage(in.frame);
-    std::vector<pcl::Narf*> list;
-    for (std::size_t i = 0; i < kps.size(); ++i) {
-      float x, y;
-      const auto idx = kps.index[i];
-      if (idx >= 0 && static_cast<std::size_t>(idx) < c.size()) {
-        x = static_cast<float>(idx % c.width);
-        y = static_cast<float>(idx / c.width);
-      } else {
-        const Eigen::Vector3f p(kps.xyz[3 * i], kps.xyz[3 * i + 1], kps.xyz[3 * i + 2]);
-        if (!p.allFinite()) {
-          ++out.dropped;
-          continue;
+    // Keypoints in parallel blocks: each keypoint's descriptors go to its own
+    // slot (the range image is only read), then the slots are concatenated in
+    // keypoint order, so the output does not depend on the thread count.
+    struct Slot {
+      std::vector<float> values;  // 36 per descriptor
+      bool dropped = false;
+    };
+    std::vector<Slot> slots(kps.size());
+    parallelBlocks(kps.size(), 64, [&](std::size_t a, std::size_t b) {
+      std::vector<pcl::Narf*> list;
+      for (std::size_t i = a; i < b; ++i) {
+        Slot& s = slots[i];
+        float x, y;
+        const auto idx = kps.index[i];
+        if (idx >= 0 && static_cast<std::size_t>(idx) < c.size()) {
+          x = static_cast<float>(idx % c.width);
+          y = static_cast<float>(idx / c.width);
+        } else {
+          const Eigen::Vector3f p(kps.xyz[3 * i], kps.xyz[3 * i + 1], kps.xyz[3 * i + 2]);
+          if (!p.allFinite()) {
+            s.dropped = true;
+            continue;
+          }
+          ri->getImagePoint(p, x, y);
         }
-        ri->getImagePoint(p, x, y);
+        list.clear();
+        pcl::Narf::extractFromRangeImageAndAddToList(*ri, x, y, 36, static_cast<float>(support_), rotation_invariant_,
+                                                     list);
+        std::vector<std::unique_ptr<pcl::Narf>> owned(list.begin(), list.end());
+        for (const auto& n : owned) {
+          if (n->getDescriptorSize() != 36 || !allFinite(n->getDescriptor(), 36)) continue;
+          s.values.insert(s.values.end(), n->getDescriptor(), n->getDescriptor() + 36);
+        }
+        s.dropped = s.values.empty();
       }
-      list.clear();
-      pcl::Narf::extractFromRangeImageAndAddToList(*ri, x, y, 36, static_cast<float>(support_), rotation_invariant_,
-                                                   list);
-      std::vector<std::unique_ptr<pcl::Narf>> owned(list.begin(), list.end());
-      bool any = false;
-      for (const auto& n : owned) {
-        if (n->getDescriptorSize() != 36 || !allFinite(n->getDescriptor(), 36)) continue;
-        out.values.insert(out.values.end(), n->getDescriptor(), n->getDescriptor() + 36);
-        out.keypoint.push_back(static_cast<std::int64_t>(i));
-        any = true;
+    });
+    for (std::size_t i = 0; i < kps.size(); ++i) {
+      const Slot& s = slots[i];
+      if (s.dropped) {
+        ++out.dropped;
+        continue;
       }
-      if (!any) ++out.dropped;
+      out.values.insert(out.values.end(), s.values.begin(), s.values.end());
+      out.keypoint.insert(out.keypoint.end(), s.values.size() / 36, static_cast<std::int64_t>(i));
     }
     return out;
   }

@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 #include <pcl/common/point_tests.h>
 
+#include <pcl/features/narf.h>
 #include <pcl/features/pfhrgb.h>
+#include <tbb/global_control.h>
 
 #include <chrono>
 #include <cmath>
@@ -282,3 +284,61 @@ TEST(Features, BadParametersThrow) {
 }
 
 }  // namespace
+
+// narf describes its keypoints in parallel blocks: the output is PCL's serial
+// loop (pcl::Narf::extractFromRangeImageAndAddToList per keypoint, in order),
+// byte for byte, with 1 and with 2 threads.
+TEST(Features, NarfInParallelIsPclsSerialLoop) {
+  const auto& d = data(test::kinectDir() + "/office1.pcd", /*half=*/true);
+  const KeypointList& all = d.keypoints("us");
+  KeypointList kps;  // every 7th us keypoint, and one not on a pixel (index -1)
+  for (std::size_t i = 0; i < all.size(); i += 7) {
+    kps.xyz.insert(kps.xyz.end(), all.xyz.begin() + 3 * i, all.xyz.begin() + 3 * i + 3);
+    kps.index.push_back(kps.size() % 5 == 4 ? -1 : all.index[i]);
+    kps.response.push_back(all.response[i]);
+  }
+  ASSERT_GT(kps.size(), 500u);
+  auto f = make<Feature>("narf");
+  FeatureOutput one, two;
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 1);
+    one = f->compute(FeatureInput{d.frame, *d.normals, kps});
+  }
+  {
+    tbb::global_control g(tbb::global_control::max_allowed_parallelism, 2);
+    two = f->compute(FeatureInput{d.frame, *d.normals, kps});
+  }
+  EXPECT_TRUE(same(one, two));
+  // PCL's loop, serial
+  auto ri = makeRangeImage(d.frame);
+  std::vector<float> values;
+  std::vector<std::int64_t> keypoint;
+  std::size_t dropped = 0;
+  const Cloud& c = *d.frame.cloud;
+  for (std::size_t i = 0; i < kps.size(); ++i) {
+    float x, y;
+    if (kps.index[i] >= 0) {
+      x = static_cast<float>(kps.index[i] % c.width);
+      y = static_cast<float>(kps.index[i] / c.width);
+    } else {
+      ri->getImagePoint(Eigen::Vector3f(kps.xyz[3 * i], kps.xyz[3 * i + 1], kps.xyz[3 * i + 2]), x, y);
+    }
+    std::vector<pcl::Narf*> list;
+    pcl::Narf::extractFromRangeImageAndAddToList(*ri, x, y, 36, 0.20f, true, list);
+    bool any = false;
+    for (pcl::Narf* n : list) {
+      if (allFinite(n->getDescriptor(), 36)) {
+        values.insert(values.end(), n->getDescriptor(), n->getDescriptor() + 36);
+        keypoint.push_back(static_cast<std::int64_t>(i));
+        any = true;
+      }
+      delete n;
+    }
+    dropped += !any;
+  }
+  EXPECT_EQ(one.keypoint, keypoint);
+  EXPECT_EQ(one.dropped, dropped);
+  ASSERT_EQ(one.values.size(), values.size());
+  EXPECT_EQ(std::memcmp(one.values.data(), values.data(), values.size() * sizeof(float)), 0);
+  EXPECT_GT(one.keypoint.size(), kps.size() / 2) << "most keypoints described";
+}
