@@ -62,6 +62,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/replay_table.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_kernels.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_descriptors.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/shot.cpp
     PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 endif()
 semloc_layer(learn LAYERS io base)

@@ -8,6 +8,7 @@
 
 #include "semloc/pair_features.hpp"
 #include "semloc/pcl_feature.hpp"
+#include "semloc/shot.hpp"
 
 using semloc::PointT;
 
@@ -43,26 +44,34 @@ SEMLOC_REGISTER(Feature, {semloc::pclFeature(
                              [] { return pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250>(); },
                              &semloc::nativePfhrgb)})
 
-// "shot": Signature of Histograms of OrienTations (OMP version, one thread),
-// 352 bins. PCL leaves NaN where the local reference frame cannot be built:
-// those descriptors are dropped.
+// "shot": Signature of Histograms of OrienTations, 352 bins, with its local
+// reference frame (SHOTLocalReferenceFrameEstimation) of the same radius:
+// semloc's own (the default, semloc/shot.hpp) or pcl::SHOTEstimationOMP with
+// one thread (backend=pcl). PCL leaves NaN where the local reference frame
+// cannot be built: those descriptors are dropped.
 SEMLOC_REGISTER(Feature, {semloc::pclFeature(
                              "shot",
-                             "SHOT (pcl::SHOTEstimationOMP, 1 thread), 352 bins; local reference frame of the same radius",
+                             "SHOT, 352 bins; local reference frame of the same radius (semloc's own = "
+                             "pcl::SHOTEstimation's numbers; backend=pcl: pcl::SHOTEstimationOMP, 1 thread)",
                              {"radius", 0.08, "support radius in metres (also the local reference frame's)"},
-                             /*needs_color=*/false, [] {
+                             /*needs_color=*/false,
+                             [] {
                                return pcl::SHOTEstimationOMP<PointT, pcl::Normal, pcl::SHOT352, pcl::ReferenceFrame>(1);
-                             })})
+                             },
+                             &semloc::nativeShot)})
 
-// "shotcolor": Color-SHOT (OMP version, one thread), 1344 bins: 352 shape +
-// 992 CIELab colour. Dropped where the local reference frame fails (NaN), like
-// shot.
+// "shotcolor": Color-SHOT, 1344 bins: 352 shape + 992 CIELab colour; semloc's
+// own or (backend=pcl) pcl::SHOTColorEstimationOMP with one thread. Dropped
+// where the local reference frame fails (NaN), like shot.
 SEMLOC_REGISTER(Feature, {semloc::pclFeature(
                              "shotcolor",
-                             "Color-SHOT (pcl::SHOTColorEstimationOMP, 1 thread), 1344 bins (shape + CIELab colour)",
+                             "Color-SHOT, 1344 bins (shape + CIELab colour) (semloc's own = "
+                             "pcl::SHOTColorEstimation's numbers; backend=pcl: pcl::SHOTColorEstimationOMP, 1 thread)",
                              {"radius", 0.08, "support radius in metres (also the local reference frame's)"},
-                             /*needs_color=*/true, [] {
+                             /*needs_color=*/true,
+                             [] {
                                return pcl::SHOTColorEstimationOMP<PointT, pcl::Normal, pcl::SHOT1344,
                                                                   pcl::ReferenceFrame>(
                                    /*describe_shape=*/true, /*describe_color=*/true, /*nr_threads=*/1);
-                             })})
+                             },
+                             &semloc::nativeShotColor)})
