@@ -3,7 +3,10 @@
 // the PCD, integral-image normals (covariance, smoothing 10 px, max depth
 // change 0.02 m), uniform-sampling keypoints (0.03 m), the valid points (finite
 // position and normal) as search surface, a sorted kd-tree, and
-// pcl::FPFHEstimation / PFHEstimation / PFHRGBEstimation at radius 0.05 m.
+// pcl::FPFHEstimation / PFHEstimation / PFHRGBEstimation at radius 0.05 m;
+// or pcl::SHOTEstimation / SHOTColorEstimation (shot, shotcolor) at radius
+// 0.08 m with their own local reference frame (SHOTLocalReferenceFrameEstimation,
+// same radius), the classes' defaults.
 // It links PCL only: nothing of semloc.
 //
 //   pcl-baseline FEATURE US_RADIUS OUT.bin FRAME.pcd...
@@ -20,6 +23,7 @@
 #include <pcl/features/integral_image_normal.h>
 #include <pcl/features/pfh.h>
 #include <pcl/features/pfhrgb.h>
+#include <pcl/features/shot.h>
 #include <pcl/filters/uniform_sampling.h>
 #include <pcl/io/pcd_io.h>
 #include <pcl/search/kdtree.h>
@@ -69,15 +73,45 @@ void write(std::ofstream& f, const pcl::PointCloud<PointT>& kp, const std::vecto
   }
 }
 
+// SHOT and Color-SHOT: radius 0.08 m (semloc's default), their own local
+// reference frame; the descriptor is the signature's `descriptor` array.
+template <class Estimator, class Signature>
+void describeShot(Estimator& est, const pcl::PointCloud<PointT>::Ptr& keypoints,
+                  const pcl::PointCloud<PointT>::Ptr& surface, const pcl::PointCloud<pcl::Normal>::Ptr& normals,
+                  const pcl::search::KdTree<PointT>::Ptr& tree, pcl::PointCloud<Signature>& out) {
+  est.setInputCloud(keypoints);
+  est.setSearchSurface(surface);
+  est.setInputNormals(normals);
+  est.setSearchMethod(tree);
+  est.setRadiusSearch(0.08);
+  est.compute(out);
+}
+
+template <class Signature>
+void writeShot(std::ofstream& f, const pcl::PointCloud<PointT>& kp, const std::vector<std::int32_t>& count,
+               const pcl::PointCloud<Signature>& d) {
+  const std::uint64_t n = kp.size();
+  const std::int32_t dim = Signature::descriptorSize();
+  f.write(reinterpret_cast<const char*>(&n), sizeof n);
+  f.write(reinterpret_cast<const char*>(&dim), sizeof dim);
+  for (std::size_t i = 0; i < kp.size(); ++i) {
+    const float xyz[3] = {kp[i].x, kp[i].y, kp[i].z};
+    f.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
+    f.write(reinterpret_cast<const char*>(&count[i]), sizeof(std::int32_t));
+    f.write(reinterpret_cast<const char*>(d[i].descriptor), sizeof d[i].descriptor);
+  }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 5) {
-    std::cerr << "usage: pcl-baseline fpfh|pfh|pfhrgb US_RADIUS OUT.bin FRAME.pcd...\n";
+    std::cerr << "usage: pcl-baseline fpfh|pfh|pfhrgb|shot|shotcolor US_RADIUS OUT.bin FRAME.pcd...\n";
     return 2;
   }
   const std::string feature = argv[1];
-  if (feature != "fpfh" && feature != "pfh" && feature != "pfhrgb") {
+  const bool shot = feature == "shot" || feature == "shotcolor";
+  if (feature != "fpfh" && feature != "pfh" && feature != "pfhrgb" && !shot) {
     std::cerr << "pcl-baseline: unknown feature '" << feature << "'\n";
     return 2;
   }
@@ -128,7 +162,7 @@ int main(int argc, char** argv) {
       pcl::Indices nn;
       std::vector<float> d2;
       for (std::size_t i = 0; i < keypoints->size(); ++i)
-        count[i] = tree->radiusSearch((*keypoints)[i], 0.05, nn, d2);
+        count[i] = tree->radiusSearch((*keypoints)[i], shot ? 0.08 : 0.05, nn, d2);
     }
     if (feature == "fpfh") {
       pcl::FPFHEstimation<PointT, pcl::Normal, pcl::FPFHSignature33> est;
@@ -140,6 +174,16 @@ int main(int argc, char** argv) {
       pcl::PointCloud<pcl::PFHSignature125> d;
       describe(est, keypoints, surface, surface_normals, tree, d);
       write(out, *keypoints, count, d);
+    } else if (feature == "shot") {
+      pcl::SHOTEstimation<PointT, pcl::Normal, pcl::SHOT352> est;
+      pcl::PointCloud<pcl::SHOT352> d;
+      describeShot(est, keypoints, surface, surface_normals, tree, d);
+      writeShot(out, *keypoints, count, d);
+    } else if (feature == "shotcolor") {
+      pcl::SHOTColorEstimation<PointT, pcl::Normal, pcl::SHOT1344> est;
+      pcl::PointCloud<pcl::SHOT1344> d;
+      describeShot(est, keypoints, surface, surface_normals, tree, d);
+      writeShot(out, *keypoints, count, d);
     } else {
       pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250> est;
       pcl::PointCloud<pcl::PFHRGBSignature250> d;

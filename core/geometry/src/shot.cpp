@@ -76,10 +76,13 @@ inline double fastAcos(double c) { return fastAtan2(std::sqrt((1 - c) * (1 + c))
 using VijMatrix = Eigen::Matrix<double, Eigen::Dynamic, 4>;
 
 /// getLocalRF over a sorted neighbourhood; vij is the caller's buffer.
-// *tie (when not null) is set when a sign vote was even: PCL then reads the
-// neighbours around the median, so the order of idx decides.
+// *fragile (when not null) is set when the result may depend on the order of
+// idx: a sign vote was even (PCL then reads the neighbours around the
+// median), or the rounding of the covariance's sums could change a vote (a
+// neighbour within 1e-9 of an axis' plane, or two eigenvalues within 1e-9 of
+// each other, relative).
 bool referenceFrame(const PointSoA& s, const float c[3], const std::int32_t* idx, const float* d2, std::size_t n,
-                    double radius, VijMatrix& vij, float out[9], bool* tie = nullptr) {
+                    double radius, VijMatrix& vij, float out[9], bool* fragile = nullptr) {
   const Eigen::Vector4f central(c[0], c[1], c[2], 1.f);
   if (static_cast<std::size_t>(vij.rows()) < n) vij.resize(static_cast<Eigen::Index>(n), 4);
   Eigen::Matrix3d cov_m = Eigen::Matrix3d::Zero();
@@ -108,22 +111,27 @@ bool referenceFrame(const PointSoA& s, const float c[3], const std::int32_t* idx
   const double& e2c = solver.eigenvalues()[1];
   const double& e3c = solver.eigenvalues()[2];
   if (!std::isfinite(e1c) || !std::isfinite(e2c) || !std::isfinite(e3c)) return failed();
+  if (fragile && (e2c - e1c <= 1e-9 * std::abs(e3c) || e3c - e2c <= 1e-9 * std::abs(e3c))) *fragile = true;
 
   Eigen::Vector4d v1 = Eigen::Vector4d::Zero();
   Eigen::Vector4d v3 = Eigen::Vector4d::Zero();
   v1.head<3>().matrix() = solver.eigenvectors().col(2);
   v3.head<3>().matrix() = solver.eigenvectors().col(0);
   int plusNormal = 0, plusTangentDirection1 = 0;
+  double margin = std::numeric_limits<double>::infinity();  // smallest |vote| / |vij|^2
   for (int ne = 0; ne < valid; ne++) {
     double dp = vij.row(ne).dot(v1);
     if (dp >= 0) plusTangentDirection1++;
+    const double d1 = dp;
     dp = vij.row(ne).dot(v3);
     if (dp >= 0) plusNormal++;
+    if (fragile) margin = std::min(margin, std::min(d1 * d1, dp * dp) / vij.row(ne).squaredNorm());
   }
+  if (fragile && margin <= 1e-18) *fragile = true;
   auto disambiguate = [&](int plus, Eigen::Vector4d& v) {
     plus = 2 * plus - valid;
     if (plus == 0) {
-      if (tie) *tie = true;
+      if (fragile) *fragile = true;
       const int points = 5;
       const int medianIndex = valid / 2;
       for (int i = -points / 2; i <= points / 2; i++)
@@ -424,12 +432,12 @@ FeatureOutput nativeShotImpl(const FeatureInput& in, double radius, double voxel
         shot[0] = std::numeric_limits<float>::quiet_NaN();
         continue;
       }
-      // The neighbours in the grid's order: only the frame's even votes depend
-      // on FLANN's order (then sorted and redone); elsewhere the order only
-      // moves the float sums of a bin by rounding.
-      bool tie = false;
-      bool ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf, &tie);
-      if (tie) {
+      // The neighbours in the grid's order: the frame is redone in FLANN's
+      // order where that order could matter (fragile); elsewhere the order
+      // only moves the float sums of a bin by rounding.
+      bool fragile = false;
+      bool ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf, &fragile);
+      if (fragile) {
         RadiusGrid::sortFlann(w.idx, w.d2);
         ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf);
       }
