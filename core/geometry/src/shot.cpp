@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <memory>
 
@@ -35,7 +36,7 @@ constexpr int kColorDim = kSectors * (kColorBins + 1);  // 992
 
 inline bool zeroDistance(double d) { return std::abs(d - 0.0) < 1E-15; }  // areEquals(double, double)
 
-// atan2 and acos within 4e-15 of libm's (tests/core/geometry/shot_test.cpp
+// atan2 and acos within 1e-14 of libm's (tests/core/geometry/shot_test.cpp
 // measures it), about three times cheaper. Their values only move a vote by
 // as much (every comparison of an angle with a sector edge that PCL makes is
 // continuous there, or equivalent to a sign test on the exact coordinates):
@@ -412,10 +413,10 @@ FeatureOutput nativeShotImpl(const FeatureInput& in, double radius, double voxel
   }
   const Cloud& frame = *in.frame.cloud;
   const auto need = static_cast<std::size_t>(std::max<long long>(min_nn, 1));
-  // state per keypoint: 0 dropped before description (too few neighbours),
-  // 1 described (values may be NaN where PCL's are)
-  std::vector<char> described(nk, 0);
-  std::vector<float> values(nk * kDim, 0.f);
+  // Row k of out.values is keypoint k's descriptor until the compaction
+  // below; keep[k]: described and finite (PCL's NaN cases are dropped).
+  std::vector<char> keep(nk, 0);
+  out.values.resize(nk * kDim);
   parallelBlocks(nk, 16, [&](std::size_t a, std::size_t b) {
     Scratch w;
     for (std::size_t k = a; k < b; ++k) {
@@ -425,13 +426,9 @@ FeatureOutput nativeShotImpl(const FeatureInput& in, double radius, double voxel
       w.d2.clear();
       const std::size_t n = grid.search(q[0], q[1], q[2], w.idx, w.d2);
       if (n < need) continue;
-      described[k] = 1;
-      float* shot = &values[k * kDim];
+      float* shot = &out.values[k * kDim];
       float rf[9];
-      if (n < 5) {
-        shot[0] = std::numeric_limits<float>::quiet_NaN();
-        continue;
-      }
+      if (n < 5) continue;  // PCL: NaN
       // The neighbours in the grid's order: the frame is redone in FLANN's
       // order where that order could matter (fragile); elsewhere the order
       // only moves the float sums of a bin by rounding.
@@ -441,10 +438,7 @@ FeatureOutput nativeShotImpl(const FeatureInput& in, double radius, double voxel
         RadiusGrid::sortFlann(w.idx, w.d2);
         ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf);
       }
-      if (!ok) {
-        shot[0] = std::numeric_limits<float>::quiet_NaN();
-        continue;
-      }
+      if (!ok) continue;  // PCL: NaN
       float ref_lab[3] = {0, 0, 0};
       if constexpr (kColor) {
         // the keypoint's colour: its frame point's, else its nearest surface point's
@@ -467,18 +461,20 @@ FeatureOutput nativeShotImpl(const FeatureInput& in, double radius, double voxel
         ref_lab[2] = Bb / 120.0f;
       }
       describe<kColor>(soa, &lab, q, ref_lab, w.idx.data(), w.d2.data(), n, radius, rf, w, shot);
+      keep[k] = allFinite(shot, kDim);  // an empty histogram normalizes to NaN
     }
   });
-  out.values.reserve(values.size());
+  std::size_t m = 0;  // rows kept so far: moved down in place
   for (std::size_t k = 0; k < nk; ++k) {
-    const float* h = &values[k * kDim];
-    if (!described[k] || !allFinite(h, kDim)) {
+    if (!keep[k]) {
       ++out.dropped;
       continue;
     }
-    out.values.insert(out.values.end(), h, h + kDim);
+    if (m != k) std::memmove(&out.values[m * kDim], &out.values[k * kDim], kDim * sizeof(float));
     out.keypoint.push_back(static_cast<std::int64_t>(k));
+    ++m;
   }
+  out.values.resize(m * kDim);
   return out;
 }
 

@@ -15,7 +15,7 @@
 // and the descriptor (PCL searches twice through a kd-tree and sorts both
 // results; here the neighbours stay in the grid's order, sorted only for an
 // even vote, so a bin's float sum may differ from PCL's by rounding), atan2
-// and acos by a polynomial within 4e-15 of libm's (they only weigh votes),
+// and acos by a polynomial within 1e-14 of libm's (they only weigh votes),
 // no allocation per keypoint, and every keypoint of a frame in parallel blocks.
 //
 // Tests: tests/core/geometry/shot_test.cpp (frame alone, whole descriptors,
