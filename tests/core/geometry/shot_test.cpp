@@ -178,6 +178,18 @@ TEST(Shot, ShotColorEqualsPcl) {
   expectSameDescriptors("shotcolor", everyNth(data().us, 37), "0.01");
 }
 
+TEST(Shot, HarrisKeypointsEqualPcl) {
+  // another detector's points (its keypoints are cloud points too: the
+  // index -1 path, colour of the nearest surface point, is not reached here)
+  const auto& info = DetectorRegistry::instance().get("harris3d");
+  const auto kps = info.make(resolveParams(info.params, {}, "harris3d"))->detect(data().frame);
+  std::size_t off_cloud = 0;
+  for (auto i : kps.index) off_cloud += i < 0;
+  std::cout << "[ harris3d ] " << kps.size() << " keypoints, " << off_cloud << " not cloud points\n";
+  expectSameDescriptors("shot", kps, "0.01");
+  expectSameDescriptors("shotcolor", kps, "0.01");
+}
+
 TEST(Shot, DropsWherePclDrops) {
   // min_neighbours=1: keypoints off the surface with 1..4 neighbours reach
   // PCL, whose frame (or descriptor) is then NaN
