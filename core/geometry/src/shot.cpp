@@ -417,53 +417,84 @@ FeatureOutput nativeShotImpl(const FeatureInput& in, double radius, double voxel
   // below; keep[k]: described and finite (PCL's NaN cases are dropped).
   std::vector<char> keep(nk, 0);
   out.values.resize(nk * kDim);
+  // Keypoint k into row k. nearest >= 0: the surface point whose colour is
+  // the reference (else its frame point's, or the nearest within the radius).
+  // Returns false when the nearest surface point is tied (equal distances):
+  // FLANN's kd-tree then picks one by its own traversal, done below.
+  auto one = [&](std::size_t k, Scratch& w, std::int64_t nearest) {
+    const float* q = &in.keypoints.xyz[3 * k];
+    if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]))) return true;
+    w.idx.clear();
+    w.d2.clear();
+    const std::size_t n = grid.search(q[0], q[1], q[2], w.idx, w.d2);
+    if (n < need) return true;
+    float* shot = &out.values[k * kDim];
+    float rf[9];
+    if (n < 5) return true;  // PCL: NaN
+    float ref_lab[3] = {0, 0, 0};
+    if constexpr (kColor) {
+      const auto fi = in.keypoints.index[k];
+      unsigned char R, G, B;
+      if (fi >= 0 && static_cast<std::size_t>(fi) < frame.size()) {
+        const auto& p = frame[static_cast<std::size_t>(fi)];
+        R = p.r, G = p.g, B = p.b;
+      } else {
+        std::size_t j = static_cast<std::size_t>(nearest);
+        if (nearest < 0) {
+          std::size_t best = 0, ties = 0;
+          for (std::size_t i = 1; i < n; ++i) {
+            if (w.d2[i] < w.d2[best])
+              best = i, ties = 0;
+            else if (w.d2[i] == w.d2[best])
+              ++ties;
+          }
+          if (ties) return false;
+          j = static_cast<std::size_t>(w.idx[best]);
+        }
+        R = soa.r[j], G = soa.g[j], B = soa.b[j];
+      }
+      float L, A, Bb;
+      rgb2cielab(srgb, xyz, R, G, B, L, A, Bb);
+      ref_lab[0] = L / 100.0f;
+      ref_lab[1] = A / 120.0f;
+      ref_lab[2] = Bb / 120.0f;
+    }
+    // The neighbours in the grid's order: the frame is redone in FLANN's
+    // order where that order could matter (fragile); elsewhere the order
+    // only moves the float sums of a bin by rounding.
+    bool fragile = false;
+    bool ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf, &fragile);
+    if (fragile) {
+      RadiusGrid::sortFlann(w.idx, w.d2);
+      ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf);
+    }
+    if (!ok) return true;  // PCL: NaN
+    describe<kColor>(soa, &lab, q, ref_lab, w.idx.data(), w.d2.data(), n, radius, rf, w, shot);
+    keep[k] = allFinite(shot, kDim);  // an empty histogram normalizes to NaN
+    return true;
+  };
+  std::vector<char> tied(nk, 0);
   parallelBlocks(nk, 16, [&](std::size_t a, std::size_t b) {
     Scratch w;
-    for (std::size_t k = a; k < b; ++k) {
-      const float* q = &in.keypoints.xyz[3 * k];
-      if (!(std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]))) continue;
-      w.idx.clear();
-      w.d2.clear();
-      const std::size_t n = grid.search(q[0], q[1], q[2], w.idx, w.d2);
-      if (n < need) continue;
-      float* shot = &out.values[k * kDim];
-      float rf[9];
-      if (n < 5) continue;  // PCL: NaN
-      // The neighbours in the grid's order: the frame is redone in FLANN's
-      // order where that order could matter (fragile); elsewhere the order
-      // only moves the float sums of a bin by rounding.
-      bool fragile = false;
-      bool ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf, &fragile);
-      if (fragile) {
-        RadiusGrid::sortFlann(w.idx, w.d2);
-        ok = referenceFrame(soa, q, w.idx.data(), w.d2.data(), n, radius, w.vij, rf);
-      }
-      if (!ok) continue;  // PCL: NaN
-      float ref_lab[3] = {0, 0, 0};
-      if constexpr (kColor) {
-        // the keypoint's colour: its frame point's, else its nearest surface point's
-        const auto fi = in.keypoints.index[k];
-        unsigned char R, G, B;
-        if (fi >= 0 && static_cast<std::size_t>(fi) < frame.size()) {
-          const auto& p = frame[static_cast<std::size_t>(fi)];
-          R = p.r, G = p.g, B = p.b;
-        } else {  // the nearest: FLANN's first (by distance, then index)
-          std::size_t best = 0;
-          for (std::size_t i = 1; i < n; ++i)
-            if (w.d2[i] < w.d2[best] || (w.d2[i] == w.d2[best] && w.idx[i] < w.idx[best])) best = i;
-          const auto j = static_cast<std::size_t>(w.idx[best]);
-          R = soa.r[j], G = soa.g[j], B = soa.b[j];
-        }
-        float L, A, Bb;
-        rgb2cielab(srgb, xyz, R, G, B, L, A, Bb);
-        ref_lab[0] = L / 100.0f;
-        ref_lab[1] = A / 120.0f;
-        ref_lab[2] = Bb / 120.0f;
-      }
-      describe<kColor>(soa, &lab, q, ref_lab, w.idx.data(), w.d2.data(), n, radius, rf, w, shot);
-      keep[k] = allFinite(shot, kDim);  // an empty histogram normalizes to NaN
-    }
+    for (std::size_t k = a; k < b; ++k) tied[k] = !one(k, w, -1);
   });
+  std::vector<std::size_t> redo;
+  for (std::size_t k = 0; k < nk; ++k)
+    if (tied[k]) redo.push_back(k);
+  if (!redo.empty()) {  // rare: keypoints off the cloud, equidistant from two surface points
+    const Surface surface = makeSurface(in.frame, in.normals, voxel);  // its cloud[i] is soa's point i
+    parallelBlocks(redo.size(), 16, [&](std::size_t a, std::size_t b) {
+      Scratch w;
+      pcl::Indices nn(1);
+      std::vector<float> d(1);
+      for (std::size_t r = a; r < b; ++r) {
+        const std::size_t k = redo[r];
+        PointT p;
+        p.x = in.keypoints.xyz[3 * k], p.y = in.keypoints.xyz[3 * k + 1], p.z = in.keypoints.xyz[3 * k + 2];
+        if (surface.tree->nearestKSearch(p, 1, nn, d) > 0) one(k, w, nn[0]);
+      }
+    });
+  }
   std::size_t m = 0;  // rows kept so far: moved down in place
   for (std::size_t k = 0; k < nk; ++k) {
     if (!keep[k]) {

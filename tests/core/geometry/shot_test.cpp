@@ -190,6 +190,14 @@ TEST(Shot, HarrisKeypointsEqualPcl) {
   expectSameDescriptors("shotcolor", kps, "0.01");
 }
 
+TEST(Shot, KeypointsOffTheCloudTakeTheNearestSurfaceColour) {
+  // index -1, moved 3 mm: the reference colour is the nearest surface point's
+  KeypointList kps = everyNth(data().us, 97, 0.003f);
+  for (auto& i : kps.index) i = -1;
+  expectSameDescriptors("shotcolor", kps, "0.01");
+  expectSameDescriptors("shotcolor", kps, "0");
+}
+
 TEST(Shot, DropsWherePclDrops) {
   // min_neighbours=1: keypoints off the surface with 1..4 neighbours reach
   // PCL, whose frame (or descriptor) is then NaN
