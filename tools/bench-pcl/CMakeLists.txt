@@ -17,3 +17,10 @@ target_link_libraries(bench-frame PRIVATE semloc_core TBB::tbb)
 target_compile_options(bench-frame PRIVATE -Wall -Wextra)
 
 add_dependencies(semloc_tools pcl-baseline bench-compare bench-frame)
+
+# bench-shot: one frame's SHOT / Color-SHOT, PCL's estimator against semloc's
+# own in one process (the feature alone), 1 and 2 threads (tools/benchmark part 5)
+add_executable(bench-shot ${CMAKE_CURRENT_SOURCE_DIR}/../bench-shot/shot_bench.cpp)
+target_link_libraries(bench-shot PRIVATE semloc_core TBB::tbb)
+target_compile_options(bench-shot PRIVATE -Wall -Wextra)
+add_dependencies(semloc_tools bench-shot)

@@ -4,7 +4,7 @@
 
 Prints one line of key=value: frames, described_a, described_b, common (rows
 described in both), max_abs_diff (over every bin of the common rows),
-differing (values not bit-identical), drops_differing (keypoints described in
+not_identical (values not bit-identical), drops_differing (keypoints described in
 one file only). Exit 0 when they match within 1e-5 with no drop differing, 3
 otherwise."""
 import sys
@@ -44,7 +44,7 @@ def main():
             worst = max(worst, float(np.abs(xa - xb).max()))
             differing += int((xa != xb).sum())
         print(f"frames={len(oa) - 1} described_a={len(ka)} described_b={len(kb)} common={common} "
-              f"max_abs_diff={worst:.3g} differing={differing} drops_differing={drops}")
+              f"max_abs_diff={worst:.3g} not_identical={differing} drops_differing={drops}")
         return 0 if worst <= 1e-5 and drops == 0 else 3
 
 
