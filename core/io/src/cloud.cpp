@@ -4,10 +4,13 @@
 #include <pcl/conversions.h>
 #include <pcl/io/pcd_io.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 
 #include "semloc/error.hpp"
+#include "semloc/parallel.hpp"
 #include "semloc/pcd_check.hpp"
 #include "semloc/rgbd.hpp"
 
@@ -47,6 +50,101 @@ int cameraInt(const Json& c, const char* key, int def, const std::string& path, 
   return static_cast<int>(d);
 }
 
+std::uint8_t pclDatatype(const PcdField& f) {
+  switch (f.type) {
+    case 'F': return f.size == 8 ? pcl::PCLPointField::FLOAT64 : pcl::PCLPointField::FLOAT32;
+    case 'U':
+      return f.size == 1   ? pcl::PCLPointField::UINT8
+             : f.size == 2 ? pcl::PCLPointField::UINT16
+             : f.size == 4 ? pcl::PCLPointField::UINT32
+                           : pcl::PCLPointField::UINT64;
+    default:
+      return f.size == 1   ? pcl::PCLPointField::INT8
+             : f.size == 2 ? pcl::PCLPointField::INT16
+             : f.size == 4 ? pcl::PCLPointField::INT32
+                           : pcl::PCLPointField::INT64;
+  }
+}
+
+/// What PCL's PCDReader::read + fromPCLPointCloud2 make of a checked binary
+/// or binary_compressed body, point blocks unpacked in parallel: the fields
+/// PCL would map (createMapping, the same matches: rgb or rgba into rgba),
+/// default-constructed points elsewhere, and is_dense false when any
+/// floating-point value of any field is not finite (readBodyBinary's check).
+/// `body` is the file's data (binary: point after point) or the decompressed
+/// data (binary_compressed: field after field).
+void unpackPcd(const PcdInfo& info, const char* body, bool by_field, Cloud& cloud) {
+  std::vector<pcl::PCLPointField> fields;
+  std::vector<std::size_t> field_base;  // by_field: where a field's values start in body
+  std::size_t offset = 0, base = 0;
+  for (const auto& f : info.fields) {
+    pcl::PCLPointField pf;
+    pf.name = f.name;
+    pf.offset = static_cast<pcl::uindex_t>(offset);
+    pf.datatype = pclDatatype(f);
+    pf.count = f.count;
+    fields.push_back(pf);
+    field_base.push_back(base);
+    offset += std::size_t(f.size) * f.count;
+    base += std::size_t(f.size) * f.count * info.points;
+  }
+  pcl::MsgFieldMap map;
+  pcl::createMapping<PointT>(fields, map);
+  // each mapped run of bytes cut into the pieces that lie in one file field
+  struct Piece {
+    std::size_t field, within, struct_offset, size;
+  };
+  std::vector<Piece> pieces;
+  for (const auto& m : map)
+    for (std::size_t k = 0; k < fields.size(); ++k) {
+      const std::size_t fb = fields[k].offset, fe = fb + std::size_t(info.fields[k].size) * info.fields[k].count;
+      const std::size_t a = std::max<std::size_t>(fb, m.serialized_offset),
+                        b = std::min<std::size_t>(fe, m.serialized_offset + m.size);
+      if (a < b) pieces.push_back({k, a - fb, m.struct_offset + (a - m.serialized_offset), b - a});
+    }
+  const std::size_t n = info.points, ps = info.point_size;
+  cloud.header = {};
+  cloud.width = info.width;
+  cloud.height = info.height;
+  cloud.resize(n);
+  constexpr std::size_t kBlock = 16384;
+  const std::size_t nblocks = (n + kBlock - 1) / kBlock;
+  std::vector<char> finite(nblocks, 1);
+  auto* out = reinterpret_cast<std::uint8_t*>(cloud.points.data());
+  parallelBlocks(n, kBlock, [&](std::size_t a, std::size_t b) {
+    for (std::size_t i = a; i < b; ++i)
+      for (const Piece& p : pieces) {
+        const PcdField& f = info.fields[p.field];
+        const std::size_t fs = std::size_t(f.size) * f.count;
+        const char* src = by_field ? body + field_base[p.field] + i * fs + p.within
+                                   : body + i * ps + fields[p.field].offset + p.within;
+        std::memcpy(out + i * sizeof(PointT) + p.struct_offset, src, p.size);
+      }
+    bool ok = true;
+    for (std::size_t k = 0; k < fields.size() && ok; ++k) {
+      const PcdField& f = info.fields[k];
+      if (f.type != 'F') continue;
+      const std::size_t fs = std::size_t(f.size) * f.count;
+      for (std::size_t i = a; i < b && ok; ++i)
+        for (std::uint32_t c = 0; c < f.count && ok; ++c) {
+          const char* src = by_field ? body + field_base[k] + i * fs + c * f.size
+                                     : body + i * ps + fields[k].offset + c * f.size;
+          if (f.size == 8) {
+            double v;
+            std::memcpy(&v, src, 8);
+            ok = std::isfinite(v);
+          } else {
+            float v;
+            std::memcpy(&v, src, 4);
+            ok = std::isfinite(v);
+          }
+        }
+    }
+    finite[a / kBlock] = ok;
+  });
+  cloud.is_dense = std::all_of(finite.begin(), finite.end(), [](char c) { return c != 0; });
+}
+
 }  // namespace
 
 Camera cameraFromJson(const Json& j, Camera c, const std::string& path, const std::string& where) {
@@ -75,7 +173,12 @@ FrameCloud loadFrame(const std::string& path, const Camera& camera) {
   if (!std::filesystem::exists(path)) fail(path, "no such point cloud file");
   // PCL 1.13's reader trusts the header (it reads past its buffer, or makes
   // up points, when the header lies): check the whole file first.
-  const PcdInfo info = checkPcd(path);
+  // the file's bytes and their decompression, in buffers kept per thread: a
+  // live frame's read then touches no fresh pages (they are mmapped, so
+  // page-faulted anew, when allocated per frame: StageCli's M_MMAP_THRESHOLD)
+  thread_local std::string bytes;
+  thread_local std::vector<char> decoded;
+  const PcdInfo info = checkPcd(path, bytes, &decoded);
   for (const char* axis : {"x", "y", "z"}) {
     const PcdField* f = info.field(axis);
     if (f && (f->type != 'F' || f->size != 4 || f->count != 1))
@@ -88,11 +191,8 @@ FrameCloud loadFrame(const std::string& path, const Camera& camera) {
       fail(path, std::string("field '") + colour + "' is TYPE " + f->type + " SIZE " + std::to_string(f->size) +
                      " COUNT " + std::to_string(f->count) + " (semloc reads colour as TYPE U or F, SIZE 4, COUNT 1)");
   }
-  pcl::PCLPointCloud2 blob;
-  pcl::PCDReader reader;
-  if (reader.read(path, blob) < 0) fail(path, "cannot read as a PCD file");
   bool has_x = false, has_y = false, has_z = false, has_color = false;
-  for (const auto& f : blob.fields) {
+  for (const auto& f : info.fields) {
     has_x |= f.name == "x";
     has_y |= f.name == "y";
     has_z |= f.name == "z";
@@ -100,7 +200,15 @@ FrameCloud loadFrame(const std::string& path, const Camera& camera) {
   }
   if (!has_x || !has_y || !has_z) fail(path, "PCD has no x y z fields");
   auto cloud = std::make_shared<Cloud>();
-  pcl::fromPCLPointCloud2(blob, *cloud);
+  if (info.data == "ascii") {  // PCL's own parser: its number syntax is the reference
+    pcl::PCLPointCloud2 blob;
+    pcl::PCDReader reader;
+    if (reader.read(path, blob) < 0) fail(path, "cannot read as a PCD file");
+    pcl::fromPCLPointCloud2(blob, *cloud);
+  } else {  // checked above: the bytes are all there
+    const bool by_field = info.data == "binary_compressed";
+    unpackPcd(info, by_field ? decoded.data() : bytes.data() + info.data_offset, by_field, *cloud);
+  }
   if (cloud->empty()) fail(path, "point cloud is empty");
   FrameCloud f;
   f.path = path;

@@ -156,7 +156,7 @@ std::uint32_t le32(const char* p) {
   return std::uint32_t(u[0]) | std::uint32_t(u[1]) << 8 | std::uint32_t(u[2]) << 16 | std::uint32_t(u[3]) << 24;
 }
 
-void checkCompressed(std::string_view body, const PcdInfo& h, const std::string& name) {
+void checkCompressed(std::string_view body, const PcdInfo& h, const std::string& name, std::vector<char>* decoded) {
   if (body.size() < 8)
     fail(name, "binary_compressed data is " + count(body.size(), "byte") +
                    ", too short for its two sizes (8 bytes)");
@@ -171,7 +171,9 @@ void checkCompressed(std::string_view body, const PcdInfo& h, const std::string&
     fail(name, "binary_compressed data says it has " + std::to_string(csize) + " compressed bytes but the file has " +
                    std::to_string(body.size() - 8) + " after its sizes (truncated?)");
   if (csize == 0) fail(name, "binary_compressed data has 0 compressed bytes");
-  std::vector<char> out(usize);
+  std::vector<char> own;
+  std::vector<char>& out = decoded ? *decoded : own;  // a caller's buffer keeps its pages from frame to frame
+  out.resize(usize);
   const unsigned got = pcl::lzfDecompress(body.data() + 8, csize, out.data(), usize);
   if (got != usize)
     fail(name, "binary_compressed data does not decompress to the " + std::to_string(usize) +
@@ -180,7 +182,9 @@ void checkCompressed(std::string_view body, const PcdInfo& h, const std::string&
 
 }  // namespace
 
-PcdInfo checkPcdBytes(std::string_view bytes, const std::string& name) {
+PcdInfo checkPcdBytes(std::string_view bytes, const std::string& name) { return checkPcdBytes(bytes, name, nullptr); }
+
+PcdInfo checkPcdBytes(std::string_view bytes, const std::string& name, std::vector<char>* decoded) {
   PcdInfo h;
   bool seen[kNumKeys] = {};
   int last = -1;
@@ -352,21 +356,26 @@ PcdInfo checkPcdBytes(std::string_view bytes, const std::string& name) {
     if (h.points * h.point_size > std::numeric_limits<std::uint32_t>::max())
       fail(name, "header promises " + promise(h) + " of " + std::to_string(h.point_size) +
                      " bytes: more than binary_compressed can hold (4 GiB)");
-    checkCompressed(body, h, name);
+    checkCompressed(body, h, name, decoded);
   }
   return h;
 }
 
 PcdInfo checkPcd(const std::string& path) {
+  std::string bytes;
+  return checkPcd(path, bytes, nullptr);
+}
+
+PcdInfo checkPcd(const std::string& path, std::string& bytes, std::vector<char>* decoded) {
   std::ifstream in(path, std::ios::binary);
   if (!in) fail(path, "cannot open point cloud file");
   in.seekg(0, std::ios::end);
   const std::streamoff n = in.tellg();
   if (n < 0) fail(path, "cannot read point cloud file");
   in.seekg(0);
-  std::string bytes(static_cast<std::size_t>(n), '\0');
+  bytes.assign(static_cast<std::size_t>(n), '\0');
   if (!in.read(bytes.data(), n)) fail(path, "cannot read point cloud file");
-  return checkPcdBytes(bytes, path);
+  return checkPcdBytes(bytes, path, decoded);
 }
 
 }  // namespace semloc

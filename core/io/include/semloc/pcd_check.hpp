@@ -37,7 +37,16 @@ struct PcdInfo {
 /// Pure (no I/O): the fuzz target and the tests call it directly.
 PcdInfo checkPcdBytes(std::string_view bytes, const std::string& name);
 
+/// The same, handing back a binary_compressed body decompressed in `decoded`
+/// (the file's layout: all values of a field, field after field), so a
+/// reader need not decompress it a second time; `decoded` is left alone for
+/// the other encodings.
+PcdInfo checkPcdBytes(std::string_view bytes, const std::string& name, std::vector<char>* decoded);
+
 /// Read `path` and checkPcdBytes it.
 PcdInfo checkPcd(const std::string& path);
+
+/// Read `path` into `bytes` and checkPcdBytes it (with `decoded` as above).
+PcdInfo checkPcd(const std::string& path, std::string& bytes, std::vector<char>* decoded);
 
 }  // namespace semloc
