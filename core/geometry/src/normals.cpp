@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
 #include "semloc/error.hpp"
 #include "semloc/parallel.hpp"
@@ -40,6 +41,49 @@ Normals::Ptr nanNormals(const Cloud& c) {
 }
 
 using IINE = pcl::IntegralImageNormalEstimation<PointT, pcl::Normal>;
+
+/// PCL's estimator, kept per thread from frame to frame so that its integral
+/// images (22 MB at 640x480, resized only to grow) keep their pages: fresh
+/// ones are mmapped, so page-faulted anew, on every frame. It is handed the
+/// frame's cloud without owning it (it reads the cloud only inside
+/// setInputCloud and compute, and a frame's next call sets the new cloud
+/// first), so a kept estimator does not keep the frame's cloud alive.
+using KeptEstimator = IINE;
+
+/// The estimator for a frame of w x h: the thread's kept one when its frame
+/// had the same size (PCL's IntegralImage2D keeps its old width when the new
+/// frame is smaller), else a fresh one kept from now on.
+KeptEstimator& keptEstimator(unsigned w, unsigned h) {
+  struct Kept {
+    unsigned w = 0, h = 0;
+    std::unique_ptr<KeptEstimator> ne;
+  };
+  thread_local Kept k;
+  if (!k.ne || k.w != w || k.h != h) {
+    k.ne = std::make_unique<KeptEstimator>();
+    k.w = w;
+    k.h = h;
+  }
+  return *k.ne;
+}
+
+/// All-NaN normals for `c` in this thread's previous integral-image normals
+/// when nobody holds them any more (their pages are reused), else new ones.
+Normals::Ptr keptNanNormals(const Cloud& c) {
+  thread_local Normals::Ptr spare;
+  if (!spare || spare.use_count() != 1) spare = std::make_shared<Normals>();
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  pcl::Normal n;
+  n.normal_x = n.normal_y = n.normal_z = n.curvature = nan;
+  spare->points.assign(c.size(), n);
+  spare->header = {};
+  spare->sensor_origin_ = Eigen::Vector4f::Zero();
+  spare->sensor_orientation_ = Eigen::Quaternionf::Identity();
+  spare->width = c.width;
+  spare->height = c.height;
+  spare->is_dense = false;
+  return spare;
+}
 
 /// PCL's covariance-matrix integral-image normals, its pixel loop run in
 /// parallel. The distance map and the integral images come from PCL itself
@@ -124,13 +168,13 @@ Normals::Ptr integralNormals(const FrameCloud& f, const Params& p) {
   if (c.height < 2 || c.width < 2)
     fail(f.path, "integral-image normals need an organized cloud (got " + std::to_string(c.width) + "x" +
                      std::to_string(c.height) + ")");
-  auto out = nanNormals(c);
+  auto out = keptNanNormals(c);
   if (countFinite(c) == 0) return out;
-  IINE ne;
+  KeptEstimator& ne = keptEstimator(c.width, c.height);
   ne.setNormalEstimationMethod(method);
   ne.setNormalSmoothingSize(static_cast<float>(smoothing));
   ne.setMaxDepthChangeFactor(static_cast<float>(depth_change));
-  ne.setInputCloud(f.cloud);
+  ne.setInputCloud(Cloud::ConstPtr(Cloud::ConstPtr(), &c));  // not owned: see KeptEstimator
   if (method != IINE::COVARIANCE_MATRIX || !covarianceNormalsInParallel(c, ne, static_cast<float>(smoothing), *out)) {
     IINE plain;  // PCL's own loop
     plain.setNormalEstimationMethod(method);

@@ -106,13 +106,17 @@ void unpackPcd(const PcdInfo& info, const char* body, bool by_field, Cloud& clou
   cloud.header = {};
   cloud.width = info.width;
   cloud.height = info.height;
-  cloud.resize(n);
+  cloud.is_dense = true;
+  cloud.sensor_origin_ = Eigen::Vector4f::Zero();
+  cloud.sensor_orientation_ = Eigen::Quaternionf::Identity();
+  cloud.points.resize(n);  // a reused cloud keeps its pages; every point is reset below
   constexpr std::size_t kBlock = 16384;
   const std::size_t nblocks = (n + kBlock - 1) / kBlock;
   std::vector<char> finite(nblocks, 1);
   auto* out = reinterpret_cast<std::uint8_t*>(cloud.points.data());
   parallelBlocks(n, kBlock, [&](std::size_t a, std::size_t b) {
-    for (std::size_t i = a; i < b; ++i)
+    for (std::size_t i = a; i < b; ++i) {
+      cloud.points[i] = PointT();  // what fromPCLPointCloud2's resize leaves in the fields not mapped
       for (const Piece& p : pieces) {
         const PcdField& f = info.fields[p.field];
         const std::size_t fs = std::size_t(f.size) * f.count;
@@ -120,6 +124,7 @@ void unpackPcd(const PcdInfo& info, const char* body, bool by_field, Cloud& clou
                                    : body + i * ps + fields[p.field].offset + p.within;
         std::memcpy(out + i * sizeof(PointT) + p.struct_offset, src, p.size);
       }
+    }
     bool ok = true;
     for (std::size_t k = 0; k < fields.size() && ok; ++k) {
       const PcdField& f = info.fields[k];
@@ -199,8 +204,13 @@ FrameCloud loadFrame(const std::string& path, const Camera& camera) {
     has_color |= f.name == "rgb" || f.name == "rgba";
   }
   if (!has_x || !has_y || !has_z) fail(path, "PCD has no x y z fields");
-  auto cloud = std::make_shared<Cloud>();
+  // the cloud of this thread's previous frame when nobody holds it any more
+  // (a live frame, or a batch frame once described): its pages are reused
+  thread_local std::shared_ptr<Cloud> spare;
+  auto cloud = spare && spare.use_count() == 1 ? spare : std::make_shared<Cloud>();
+  spare = cloud;
   if (info.data == "ascii") {  // PCL's own parser: its number syntax is the reference
+    spare = cloud = std::make_shared<Cloud>();  // fresh: fromPCLPointCloud2 keeps the unmapped fields it finds
     pcl::PCLPointCloud2 blob;
     pcl::PCDReader reader;
     if (reader.read(path, blob) < 0) fail(path, "cannot read as a PCD file");

@@ -250,4 +250,58 @@ TEST(Normals, IntegralCovarianceInParallelIsPclBitForBit) {
   }
 }
 
+// semloc keeps PCL's estimator and the normals' buffer per thread from frame
+// to frame (their pages are reused): frames of changing content and size in a
+// row, and a frame again, still give PCL's normals bit for bit, and normals
+// still held are never overwritten.
+TEST(Normals, KeptEstimatorAcrossFramesOfChangingSizeIsPclBitForBit) {
+  const auto frames = semloc::test::kinectFrames();
+  ASSERT_GE(frames.size(), 2u);
+  auto crop = [](const semloc::FrameCloud& f, unsigned w, unsigned h) {
+    auto c = std::make_shared<Cloud>(w, h);
+    for (unsigned v = 0; v < h; ++v)
+      for (unsigned u = 0; u < w; ++u) c->at(u, v) = f.cloud->at(100 + u, 60 + v);
+    semloc::FrameCloud g = f;
+    g.cloud = c;
+    return g;
+  };
+  auto a = semloc::loadFrame(frames[0]);
+  auto b = semloc::loadFrame(frames[1]);
+  a.normals_memo = b.normals_memo = nullptr;  // computed anew each time
+  const std::vector<semloc::FrameCloud> seq = {a, crop(a, 320, 240), b, crop(b, 400, 300), crop(a, 320, 240), a};
+  std::shared_ptr<const Normals> held;  // the first frame's, kept while the others are computed
+  Normals first_copy;
+  for (std::size_t s = 0; s < seq.size(); ++s) {
+    const auto& f = seq[s];
+    const auto ours = semloc::computeNormals(f, normalParams());
+    if (s == 0) {
+      held = ours;
+      first_copy = *ours;
+    }
+    pcl::IntegralImageNormalEstimation<semloc::PointT, pcl::Normal> ne;
+    ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+    ne.setNormalSmoothingSize(10.f);
+    ne.setMaxDepthChangeFactor(0.02f);
+    ne.setInputCloud(f.cloud);
+    semloc::Normals ref;
+    ne.compute(ref);
+    ASSERT_EQ(ref.size(), ours->size()) << "frame " << s;
+    ASSERT_EQ(ours->width, f.cloud->width);
+    std::size_t finite = 0;
+    for (std::size_t i = 0; i < ref.size(); ++i) {
+      const auto& x = (*ours)[i];
+      const auto& y = ref[i];
+      const bool fy = finiteNormal(y) && pcl::isFinite((*f.cloud)[i]);
+      ASSERT_EQ(finiteNormal(x), fy) << "frame " << s << " point " << i;
+      if (!fy) continue;
+      ++finite;
+      ASSERT_EQ(std::memcmp(x.normal, y.normal, 3 * sizeof(float)), 0) << "frame " << s << " point " << i;
+      ASSERT_EQ(std::memcmp(&x.curvature, &y.curvature, sizeof(float)), 0) << "frame " << s << " point " << i;
+    }
+    EXPECT_GT(finite, ref.size() / 4) << "frame " << s;
+  }
+  ASSERT_EQ(held->size(), first_copy.size());
+  EXPECT_EQ(std::memcmp(held->points.data(), first_copy.points.data(), first_copy.size() * sizeof(pcl::Normal)), 0);
+}
+
 }  // namespace

@@ -128,3 +128,33 @@ TEST(CloudRead, ABadCompressedBodyIsRefusedNamingTheFile) {
   EXPECT_NE(e.find("binary_compressed"), std::string::npos) << e;
   fs::remove_all(scratch("x").parent_path());
 }
+
+// loadFrame reuses its thread's previous cloud once nobody holds it: every
+// point is reset (a file without colour after one with colour reads as PCL's
+// default colour), and a cloud still held is never overwritten.
+TEST(CloudRead, AReusedCloudIsResetAndAHeldOneIsLeftAlone) {
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);  // one thread: its spare cloud
+  const Cloud office = pclCloud(std::string(SEMLOC_KINECT_DIR) + "/office1.pcd");
+  pcl::PCDWriter w;
+  const std::string colour = scratch("colour.pcd").string(), plain = scratch("plain.pcd").string();
+  w.writeBinaryCompressed(colour, cropAs<pcl::PointXYZRGBA>(office, 50, 40, false));
+  w.writeBinary(plain, cropAs<pcl::PointXYZ>(office, 50, 40, false));
+  const PointT* first = nullptr;
+  {
+    const FrameCloud f = loadFrame(colour);
+    first = f.cloud->points.data();
+  }
+  const FrameCloud g = loadFrame(plain);  // the colour frame's cloud, reused
+  EXPECT_EQ(g.cloud->points.data(), first);
+  const Cloud want = pclCloud(plain);
+  for (std::size_t i = 0; i < want.size(); ++i) {
+    ASSERT_EQ(std::memcmp(&(*g.cloud)[i], &want[i], 5 * sizeof(float)), 0) << "point " << i;
+    ASSERT_EQ((*g.cloud)[i].rgba, PointT().rgba) << "point " << i;
+  }
+  const Cloud copy = *g.cloud;
+  const FrameCloud h = loadFrame(colour);  // g still holds its cloud: a new one
+  EXPECT_NE(h.cloud.get(), g.cloud.get());
+  for (std::size_t i = 0; i < copy.size(); ++i)
+    ASSERT_EQ(std::memcmp(&(*g.cloud)[i], &copy[i], 5 * sizeof(float)), 0) << "point " << i;
+  fs::remove_all(scratch("x").parent_path());
+}
