@@ -12,7 +12,7 @@
 // TBB's. The
 // arithmetic below is PCL 1.13's, in the same order (calculateNormalCovar's
 // SSE lanes are plain float sums in neighbour order; responseHarris's
-// expression verbatim), on the same sorted kd-tree search: the keypoints and
+// expression verbatim), on the kd-tree search's neighbours in its sorted order (RadiusGrid): the keypoints and
 // responses are PCL's bit for bit (tests/core/plugins/detectors_test.cpp).
 #include <pcl/common/point_tests.h>
 #include <pcl/search/kdtree.h>
@@ -22,6 +22,7 @@
 #include "semloc/error.hpp"
 #include "semloc/feature_support.hpp"
 #include "semloc/normals.hpp"
+#include "semloc/pair_features.hpp"
 #include "semloc/parallel.hpp"
 #include "semloc/plugins.hpp"
 
@@ -30,10 +31,17 @@ namespace {
 
 /// pcl::HarrisKeypoint3D::responseHarris at surface point i (0 when the
 /// covariance has zero trace), with calculateNormalCovar inlined.
-float harrisResponse(const Surface& s, std::size_t i, float radius, pcl::Indices& nn, std::vector<float>& d2) {
+/// The neighbours are the kd-tree's (FLANN's distances, sorted by distance
+/// then index) from RadiusGrid, which is FLANN's search without its per-query
+/// OpenMP region (measured: ~11% of a live office1 frame in libgomp).
+float harrisResponse(const Surface& s, const RadiusGrid& g, std::size_t i, std::vector<std::int32_t>& nn,
+                     std::vector<float>& d2) {
   const PointT& p = (*s.cloud)[i];
   if (!pcl::isFinite(p)) return 0.f;
-  s.tree->radiusSearch(p, radius, nn, d2);
+  nn.clear();
+  d2.clear();
+  g.search(p.x, p.y, p.z, nn, d2);
+  RadiusGrid::sortFlann(nn, d2);
   // lanes of PCL's two SSE accumulators: xx xy xz (h) and yx yy yz (h), and zz
   float xx = 0, xy = 0, xz = 0, yy = 0, yz = 0, zz = 0;
   unsigned count = 0;
@@ -83,26 +91,39 @@ class Harris3dDetector final : public Detector {
     const auto normals = computeNormals(frame, params_);
     // the response is computed at every point of the (thinned) surface: real
     // cloud points with a finite normal, one per voxel
-    const Surface s = makeSurface(frame, *normals, voxel_);
+    const Surface s = makeSurface(frame, *normals, voxel_, false);
     if (s.empty()) return out;
     const std::size_t n = s.cloud->size();
     const float radius = static_cast<float>(radius_), threshold = static_cast<float>(threshold_);
+    // PCL searched a kd-tree with the float radius: FLANN keeps d^2 < float(double(radius)^2)
+    const RadiusGrid grid = [&] {
+      std::vector<float> x(n), y(n), z(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] = (*s.cloud)[i].x;
+        y[i] = (*s.cloud)[i].y;
+        z[i] = (*s.cloud)[i].z;
+      }
+      return RadiusGrid(x.data(), y.data(), z.data(), n, static_cast<double>(radius));
+    }();
     std::vector<float> response(n);
     parallelBlocks(n, 512, [&](std::size_t a, std::size_t b) {
-      pcl::Indices nn;
+      std::vector<std::int32_t> nn;
       std::vector<float> d2;
-      for (std::size_t i = a; i < b; ++i) response[i] = harrisResponse(s, i, radius, nn, d2);
+      for (std::size_t i = a; i < b; ++i) response[i] = harrisResponse(s, grid, i, nn, d2);
     });
     // PCL's non-maximum suppression: over threshold and no neighbour within
     // radius with a strictly larger response
     std::vector<unsigned char> keep(n, 0);
     if (nonmax_) {
       parallelBlocks(n, 512, [&](std::size_t a, std::size_t b) {
-        pcl::Indices nn;
+        std::vector<std::int32_t> nn;
         std::vector<float> d2;
         for (std::size_t i = a; i < b; ++i) {
           if (!std::isfinite(response[i]) || response[i] < threshold) continue;
-          s.tree->radiusSearch(static_cast<pcl::index_t>(i), radius, nn, d2);
+          const PointT& p = (*s.cloud)[i];
+          nn.clear();
+          d2.clear();
+          grid.search(p.x, p.y, p.z, nn, d2);  // any order: the test is "some neighbour is larger"
           bool is_max = true;
           for (const auto k : nn)
             if (response[i] < response[static_cast<std::size_t>(k)]) {
