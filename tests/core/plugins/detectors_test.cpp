@@ -2,6 +2,7 @@
 // half resolution: the sweep), and against PCL on office1 at full resolution.
 #include <gtest/gtest.h>
 #include <pcl/common/point_tests.h>
+#include <tbb/global_control.h>
 
 #include <algorithm>
 #include <cmath>
@@ -230,6 +231,25 @@ TEST(Detectors, Harris3dAloneAndInsideABatchTaskGiveTheSameKeypoints) {
   EXPECT_EQ(alone.xyz, in_task.xyz);
   EXPECT_EQ(alone.response, in_task.response);
   EXPECT_TRUE(std::is_sorted(alone.index.begin(), alone.index.end()));
+}
+
+TEST(Detectors, Harris3dGivesTheSameKeypointsWithOneAndTwoThreads) {
+  // the response and the non-maximum suppression search RadiusGrid in parallel blocks
+  const auto& f = frame(test::kinectDir() + "/office1.pcd");
+  const auto d = makeDetector("harris3d");
+  KeypointList one, two;
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+    one = d->detect(f);
+  }
+  {
+    tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+    two = d->detect(f);
+  }
+  ASSERT_GT(one.size(), 100u);
+  EXPECT_EQ(one.index, two.index);
+  EXPECT_EQ(one.xyz, two.xyz);
+  EXPECT_EQ(one.response, two.response);
 }
 
 TEST(Detectors, AllNaNAndTinyCloudsGiveNoKeypoints) {
