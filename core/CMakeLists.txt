@@ -59,6 +59,7 @@ semloc_layer(geometry LAYERS io base)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   set_source_files_properties(
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/radius_grid.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/radius_normals.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/replay_table.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_kernels.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/geometry/src/pair_descriptors.cpp

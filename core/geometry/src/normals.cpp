@@ -22,6 +22,9 @@ ParamSpecs normalParamSpecs() {
       {"normal_smoothing", 10.0, "normals, integral image: normal smoothing size in pixels"},
       {"normal_max_depth_change", 0.02, "normals, integral image: max depth change factor in metres"},
       {"normal_radius", 0.03, "normals, radius search: neighbourhood radius in metres"},
+      {"normal_backend", "native",
+       "normals, radius search: native = semloc's own (pcl::NormalEstimation's normals bit for bit, parallel "
+       "inside the frame) | pcl = pcl::NormalEstimationOMP with one thread"},
   };
 }
 
@@ -154,10 +157,28 @@ Normals::Ptr integralNormals(const FrameCloud& f, const Params& p) {
   return out;
 }
 
+/// "native" unless the parameters say otherwise (recipes recorded before
+/// normal_backend existed hold no such key: they were computed by PCL, whose
+/// normals the native ones equal)
+std::string normalBackend(const Params& p) {
+  return p.json().contains("normal_backend") ? p.str("normal_backend") : "native";
+}
+
 Normals::Ptr radiusNormals(const FrameCloud& f, const Params& p) {
   const double r = p.num("normal_radius");
   if (!(r > 0)) fail(f.path, "normal_radius must be > 0");
+  const std::string backend = normalBackend(p);
+  if (backend != "native" && backend != "pcl") fail(f.path, "normal_backend must be native or pcl, not '" + backend + "'");
   const Cloud& c = *f.cloud;
+  if (backend == "native") {
+    auto out = std::make_shared<Normals>();
+    nativeRadiusNormals(c, r, *out);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    for (auto& n : out->points)  // the pcl path's rule: a normal is fully finite or all NaN
+      if (!std::isfinite(n.normal_x) || !std::isfinite(n.normal_y) || !std::isfinite(n.normal_z))
+        n.normal_x = n.normal_y = n.normal_z = n.curvature = nan;
+    return out;
+  }
   auto out = nanNormals(c);
   auto idx = std::make_shared<pcl::Indices>();
   idx->reserve(c.size());
@@ -190,6 +211,9 @@ void checkNormalParams(const Params& p) {
   if (m != "covariance" && m != "average_3d_gradient" && m != "average_depth_change" && m != "simple_3d_gradient")
     throw Error("normals: normal_integral must be covariance, average_3d_gradient, average_depth_change or "
                 "simple_3d_gradient, not '" + m + "'");
+  const std::string backend = normalBackend(p);
+  if (backend != "native" && backend != "pcl")
+    throw Error("normals: normal_backend must be native or pcl, not '" + backend + "'");
   for (const char* key : {"normal_smoothing", "normal_max_depth_change", "normal_radius"})
     if (!(p.num(key) > 0) || !std::isfinite(p.num(key)))
       throw Error(std::string("normals: ") + key + " must be a finite number > 0");
@@ -208,7 +232,8 @@ Normals::Ptr normalsOf(const FrameCloud& f, const Params& p) {
 std::shared_ptr<const Normals> computeNormals(const FrameCloud& f, const Params& p) {
   if (!f.cloud) fail(f.path, "no cloud loaded");
   Json key = Json::object();
-  for (const auto& s : normalParamSpecs()) key[s.name] = p.json().at(s.name);
+  for (const auto& s : normalParamSpecs())
+    if (p.json().contains(s.name) || s.name != "normal_backend") key[s.name] = p.json().at(s.name);
   const std::string k = key.dump();
   if (!f.normals_memo) return normalsOf(f, p);
   std::lock_guard<std::mutex> lock(f.normals_memo->m);  // one frame's normals are computed once

@@ -15,6 +15,9 @@ namespace semloc {
 ///   normal_smoothing         integral image: normal smoothing size (pixels)
 ///   normal_max_depth_change  integral image: max depth change factor (m)
 ///   normal_radius            radius search: neighbourhood radius (m)
+///   normal_backend           radius search: "native" (nativeRadiusNormals) |
+///                            "pcl" (pcl::NormalEstimationOMP, one thread);
+///                            the same normals, bit for bit
 ParamSpecs normalParamSpecs();
 
 /// Check the values of resolved normal parameters before any frame is read
@@ -29,5 +32,13 @@ void checkNormalParams(const Params& p);
 /// The result is memoized in the frame (FrameCloud::normals_memo): asking
 /// again with the same normal_* values returns the same object.
 std::shared_ptr<const Normals> computeNormals(const FrameCloud& f, const Params& p);
+
+/// semloc's radius normals (core/geometry/src/radius_normals.cpp): for every
+/// point of `c`, what pcl::NormalEstimation gives with a sorted
+/// pcl::search::KdTree of this radius over the finite points of `c` and
+/// viewpoint (0, 0, 0): the same normal and curvature bit for bit, NaN where
+/// PCL leaves NaN (non-finite point, fewer than 3 neighbours). `out` is
+/// resized and organized like `c`. Parallel inside the cloud, deterministic.
+void nativeRadiusNormals(const Cloud& c, double radius, Normals& out);
 
 }  // namespace semloc
