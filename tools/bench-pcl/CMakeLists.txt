@@ -4,6 +4,7 @@
 #                  single-threaded, no semloc code
 #   bench-compare  semloc's keypoints + descriptors against pcl-baseline's output
 #   bench-frame    one frame in one process (read, normals, feature) at 1 and 2 threads
+#   bench-normals  radius normals: semloc's own against PCL's, CPU per core, 1 and 2 threads
 add_executable(pcl-baseline pcl_baseline.cpp)
 target_link_libraries(pcl-baseline PRIVATE semloc_pcl)
 target_compile_options(pcl-baseline PRIVATE -Wall -Wextra)
@@ -16,4 +17,8 @@ add_executable(bench-frame frame.cpp)
 target_link_libraries(bench-frame PRIVATE semloc_core TBB::tbb)
 target_compile_options(bench-frame PRIVATE -Wall -Wextra)
 
-add_dependencies(semloc_tools pcl-baseline bench-compare bench-frame)
+add_executable(bench-normals normals.cpp)
+target_link_libraries(bench-normals PRIVATE semloc_core TBB::tbb)
+target_compile_options(bench-normals PRIVATE -Wall -Wextra)
+
+add_dependencies(semloc_tools pcl-baseline bench-compare bench-frame bench-normals)

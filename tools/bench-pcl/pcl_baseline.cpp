@@ -6,8 +6,13 @@
 // pcl::FPFHEstimation / PFHEstimation / PFHRGBEstimation at radius 0.05 m.
 // It links PCL only: nothing of semloc.
 //
-//   pcl-baseline FEATURE US_RADIUS OUT.bin FRAME.pcd...
+//   pcl-baseline [--normals integral|radius=R] FEATURE US_RADIUS OUT.bin FRAME.pcd...
 //
+// --normals radius=R: instead of the integral image, the PCL user's usual
+// normals: pcl::removeNaNFromPointCloud, then pcl::NormalEstimation with a
+// sorted kd-tree of radius R (viewpoint 0, 0, 0) on the NaN-free cloud (the
+// "normals" time covers both); the search surface is then the NaN-free points
+// with a finite normal. Default: integral.
 // (US_RADIUS: semloc's default is 0.03; the benchmark thins the keypoints of
 // pfh and pfhrgb, whose PCL-exact cost is ~10 min per 640x480 frame at 0.03.)
 // OUT.bin: for each frame: the keypoint count (uint64) and dim (int32), then
@@ -18,6 +23,8 @@
 #include <pcl/common/point_tests.h>
 #include <pcl/features/fpfh.h>
 #include <pcl/features/integral_image_normal.h>
+#include <pcl/features/normal_3d.h>
+#include <pcl/filters/filter.h>
 #include <pcl/features/pfh.h>
 #include <pcl/features/pfhrgb.h>
 #include <pcl/filters/uniform_sampling.h>
@@ -28,6 +35,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <stdexcept>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -69,11 +77,47 @@ void write(std::ofstream& f, const pcl::PointCloud<PointT>& kp, const std::vecto
   }
 }
 
+// --normals radius=R: NormalEstimation, sorted kd-tree, on the NaN-free cloud.
+// Returns that cloud; `normals` holds one normal per point of it.
+pcl::PointCloud<PointT>::Ptr radiusNormals(const pcl::PointCloud<PointT>& cloud, double r,
+                                           pcl::PointCloud<pcl::Normal>& normals) {
+  auto dense = std::make_shared<pcl::PointCloud<PointT>>();
+  pcl::Indices kept;
+  pcl::removeNaNFromPointCloud(cloud, *dense, kept);
+  pcl::NormalEstimation<PointT, pcl::Normal> ne;
+  ne.setInputCloud(dense);
+  ne.setSearchMethod(std::make_shared<pcl::search::KdTree<PointT>>());
+  ne.setRadiusSearch(r);
+  ne.setViewPoint(0.f, 0.f, 0.f);
+  ne.compute(normals);
+  return dense;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  double normal_radius = 0;  // 0: integral-image normals
+  if (argc > 2 && std::string(argv[1]) == "--normals") {
+    const std::string v = argv[2];
+    if (v.rfind("radius=", 0) == 0) {
+      try {
+        normal_radius = std::stod(v.substr(7));
+      } catch (const std::exception&) {
+        normal_radius = -1;
+      }
+      if (!(normal_radius > 0)) {
+        std::cerr << "pcl-baseline: --normals radius=R needs a radius > 0, not '" << v << "'\n";
+        return 2;
+      }
+    } else if (v != "integral") {
+      std::cerr << "pcl-baseline: --normals must be integral or radius=R, not '" << v << "'\n";
+      return 2;
+    }
+    argv += 2;
+    argc -= 2;
+  }
   if (argc < 5) {
-    std::cerr << "usage: pcl-baseline fpfh|pfh|pfhrgb US_RADIUS OUT.bin FRAME.pcd...\n";
+    std::cerr << "usage: pcl-baseline [--normals integral|radius=R] fpfh|pfh|pfhrgb US_RADIUS OUT.bin FRAME.pcd...\n";
     return 2;
   }
   const std::string feature = argv[1];
@@ -97,12 +141,17 @@ int main(int argc, char** argv) {
     }
     const double t1 = cpuSeconds();
     auto normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-    pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
-    ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
-    ne.setNormalSmoothingSize(10.0f);
-    ne.setMaxDepthChangeFactor(0.02f);
-    ne.setInputCloud(cloud);
-    ne.compute(*normals);
+    pcl::PointCloud<PointT>::Ptr points = cloud;  // the points the normals belong to
+    if (normal_radius > 0) {
+      points = radiusNormals(*cloud, normal_radius, *normals);
+    } else {
+      pcl::IntegralImageNormalEstimation<PointT, pcl::Normal> ne;
+      ne.setNormalEstimationMethod(ne.COVARIANCE_MATRIX);
+      ne.setNormalSmoothingSize(10.0f);
+      ne.setMaxDepthChangeFactor(0.02f);
+      ne.setInputCloud(cloud);
+      ne.compute(*normals);
+    }
     const double t2 = cpuSeconds();
     auto keypoints = std::make_shared<pcl::PointCloud<PointT>>();
     pcl::UniformSampling<PointT> us;
@@ -113,11 +162,11 @@ int main(int argc, char** argv) {
     // the search surface: points with a finite position and normal
     auto surface = std::make_shared<pcl::PointCloud<PointT>>();
     auto surface_normals = std::make_shared<pcl::PointCloud<pcl::Normal>>();
-    for (std::size_t i = 0; i < cloud->size(); ++i) {
+    for (std::size_t i = 0; i < points->size(); ++i) {
       const auto& n = (*normals)[i];
-      if (pcl::isFinite((*cloud)[i]) && std::isfinite(n.normal_x) && std::isfinite(n.normal_y) &&
+      if (pcl::isFinite((*points)[i]) && std::isfinite(n.normal_x) && std::isfinite(n.normal_y) &&
           std::isfinite(n.normal_z)) {
-        surface->push_back((*cloud)[i]);
+        surface->push_back((*points)[i]);
         surface_normals->push_back(n);
       }
     }
