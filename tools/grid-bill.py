@@ -20,13 +20,14 @@ NFRAMES = SEQ1 + SEQ2
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("measurements")
+    ap.add_argument("measurements", nargs="+", help="measurements.tsv of bench-grid runs (a later file's record "
+                    "of the same measurement replaces an earlier one's)")
     ap.add_argument("--repo", default="")
     ap.add_argument("--date", default="")
     ap.add_argument("--host", default="")
     ap.add_argument("--commit", default="")
     a = ap.parse_args()
-    rows = [l.rstrip("\n").split("\t") for l in open(a.measurements) if l.strip()]
+    rows = [l.rstrip("\n").split("\t") for f in a.measurements for l in open(f) if l.strip()]
     meta, grid, exact_args = {}, {}, {}
     det_m, desc_m, clu_m, enc_m, mrg_m = {}, {}, {}, {}, {}
     train_m = defaultdict(dict)
@@ -39,8 +40,9 @@ def main():
                 grid[r[2]] = r[3].split() if len(r) > 3 else []
             elif r[1] == "exact_args":
                 exact_args[r[2]] = r[3] if len(r) > 3 else ""
-            else:
-                meta[r[1]] = r[2] if len(r) > 2 else ""
+            else:  # several runs: their values joined
+                v = r[2] if len(r) > 2 else ""
+                meta[r[1]] = v if meta.get(r[1], v) == v else meta[r[1]] + " / " + v
         elif k == "detect":  # src det mode threads frames cpu wall kp
             det_m[(r[1], r[2], int(r[4]))] = dict(frames=int(r[5]), cpu=float(r[6]), wall=float(r[7]),
                                                   kp=int(r[8] or 0))
@@ -116,12 +118,25 @@ def main():
 
     # ------------------------------------------------------------------ per frame
     def per_frame(src, det, feat, mode):
+        """CPU s per frame at 1 thread and whether it is a lower bound. Exact mode, measured on the first frames
+        only: bounded mode's per-frame CPU x (exact / bounded on those frames) when bounded mode was run there
+        too (bounded-sub), else exact mode's own CPU per frame"""
         m = desc_m.get((src, det, feat, mode, 1))
         if m is None and mode == "exact" and not exact_args.get(feat, ""):
             m = desc_m.get((src, det, feat, "bounded", 1))  # no exact options: exact mode is bounded mode
+            mode = "bounded"
         if m is None or m["frames"] <= 0:
             return None, False
+        sub = desc_m.get((src, det, feat, "bounded-sub", 1))
+        full = desc_m.get((src, det, feat, "bounded", 1))
+        if mode == "exact" and sub and full and sub["cpu"] > 0:
+            return full["cpu"] / full["frames"] * m["cpu"] / sub["cpu"], m["timedout"]
         return m["cpu"] / m["frames"], m["timedout"]
+
+    def exact_ratio(src, det, feat):
+        """exact CPU / bounded CPU on the same frames (None when not measured)"""
+        m, sub = desc_m.get((src, det, feat, "exact", 1)), desc_m.get((src, det, feat, "bounded-sub", 1))
+        return m["cpu"] / sub["cpu"] if m and sub and sub["cpu"] > 0 else None
 
     p("## Measured per frame (640x480, CPU s at 1 thread; speed-up = wall at 1 thread / wall at 2 threads)")
     p("")
@@ -149,14 +164,19 @@ def main():
                 eb = b1["cpu"] / b1["frames"]
                 ex = "–" if e is None else (">= " if to else "") + f"{e:.3f}" + \
                     ("" if exact_args.get(feat, "") else " (= bounded)")
+                er = exact_ratio(src, det, feat)
+                er = ratio(e, eb) if er is None and e is not None else er
                 p(f"| {det} | {feat} | | {b1['n'] / b1['frames']:.0f} | {b1['dim']} | {eb:.3f} | {scale(b1, b2):.2f}x | "
-                  f"{ex} | {'–' if e is None else f'{ratio(e, eb):.1f}x'} |")
+                  f"{ex} | {'–' if er is None else ('>= ' if to else '') + f'{er:.1f}x'} |")
         for g in glob:
             b1, b2 = desc_m.get((src, "-", g, "bounded", 1)), desc_m.get((src, "-", g, "bounded", 2))
             if b1:
                 p(f"| (whole frame) | {g} | | 1 | {b1['dim']} | {b1['cpu'] / b1['frames']:.3f} | {scale(b1, b2):.2f}x | "
                   f"(= bounded) | |")
         p("")
+    if any(k[3] == "bounded-sub" for k in desc_m):
+        p("Exact mode is measured on the first frame(s) only, bounded mode too on the same frames; exact CPU per frame "
+          "= bounded CPU per frame over all the frames x (exact / bounded on those frames), the last column.")
     p("Exact mode: " + "; ".join(f"{f}: `{exact_args[f]}`" if exact_args[f] else f"{f}: none (exact = bounded)"
                                  for f in feats + glob if f in exact_args) + ".")
     if any(v["timedout"] for v in desc_m.values()):
@@ -190,10 +210,10 @@ def main():
     for (c, k), pts in train_m.items():
         ns = sorted({n for (n, t) in pts})
         ntr[(c, k)] = ns
-    p(f"Train, classify, smooth, score: the demo's kind of building at its own size (bin/synth "
+    p(f"Train, classify, smooth, score: the demo's kind of building (bin/synth "
       f"{meta.get('learn_opts', '')}), us + fpfh histograms of each K. Train is measured at half and all of the "
-      f"training frames; its CPU is extrapolated to Sequence 1's {SEQ1:,} frames as a power of the frames with the "
-      "measured exponent (at least 1). Classify, smooth and score are scaled per test frame.")
+      f"training frames; its CPU is extrapolated to Sequence 1's {SEQ1:,} frames from the two largest as a power "
+      "of the frames with the measured exponent (at least 1). Classify, smooth and score are scaled per test frame.")
     p("")
     p("| classifier | K | train frames | train CPU s (half, all) | exponent measured (used) | train CPU s at "
       f"{SEQ1:,} | speed-up 1->2 | classify CPU ms per frame | speed-up 1->2 |")
@@ -207,8 +227,8 @@ def main():
         ns = sorted({x for (x, t) in pts if t == 1})
         if len(ns) < 2:
             return None
-        lo, hi = pts[(ns[0], 1)]["cpu"], pts[(ns[-1], 1)]["cpu"]
-        b = math.log(hi / lo) / math.log(ns[-1] / ns[0]) if lo > 0 and hi > 0 else 1.0
+        lo, hi = pts[(ns[-2], 1)]["cpu"], pts[(ns[-1], 1)]["cpu"]
+        b = math.log(hi / lo) / math.log(ns[-1] / ns[-2]) if lo > 0 and hi > 0 else 1.0
         bu = max(1.0, b)
         return hi * (n / ns[-1]) ** bu, b, bu, ns, lo, hi
 
@@ -226,7 +246,7 @@ def main():
                 continue
             v, b, bu, ns, lo, hi = t
             q1, q2 = cls_m.get((c, k, 1)), cls_m.get((c, k, 2))
-            p(f"| {c} | {k} | {ns[0]}, {ns[-1]} | {lo:.2f}, {hi:.2f} | {b:.2f} ({bu:.2f}) | {v:.1f} | "
+            p(f"| {c} | {k} | {ns[-2]}, {ns[-1]} | {lo:.2f}, {hi:.2f} | {b:.2f} ({bu:.2f}) | {v:.1f} | "
               f"{train_scale(c, k):.2f}x | {1000 * q1['cpu'] / q1['frames']:.2f} | {scale(q1, q2):.2f}x |")
     p("")
 
@@ -427,7 +447,8 @@ def main():
           "(bounded mode)")
         p("")
         p("detect, describe and encode are split into SHARDS jobs per sequence, each joined by one merge job (the "
-          "descriptors' merge is priced from the merge measured above, at its 2-thread wall; the keypoints' and "
+          "descriptors' merge is priced per descriptor from the merge of two describe shards measured here, its CPU on "
+          "one core (process start included: an upper bound); the keypoints' and "
           "histograms' merges are not priced); cluster, train, classify, smooth and score stay one job per cell "
           f"(docs/cluster.md). Each job: {node_cores} threads at the measured 2-thread efficiency. The wall time is "
           "the larger of the throughput bound (all CPU over all cores) and the longest chain of one cell "
@@ -458,10 +479,8 @@ def main():
                     if by[s]:
                         c = max(by[s], key=lambda c: c["cpu"])
                         chain += job_wall(c, node_cores) * SEQ2 / NFRAMES / par
-                if by["merge (SHARDS)"]:  # Sequence 2's descriptors merged: at the measured 2-thread wall
-                    c = by["merge (SHARDS)"][0]
-                    m = mrg_m.get(cell.split(" + ")[-1])
-                    chain += c["cpu"] * SEQ2 / NFRAMES * (m["wall"] / m["cpu"] if m and m["cpu"] > 0 else 1.0)
+                if by["merge (SHARDS)"]:  # Sequence 2's descriptors merged: its CPU, on one core
+                    chain += by["merge (SHARDS)"][0]["cpu"] * SEQ2 / NFRAMES
                 for s in ("cluster", "train", "classify", "smooth", "score"):  # one job each, the longest
                     if by[s]:
                         chain += max(job_wall(c, node_cores) for c in by[s])

@@ -1,6 +1,7 @@
 // tools/bench-grid run for real, tiny: one cell of the grid (us + fpfh, K = 10,
-// knn, window smoothing) on two real Kinect frames, exact mode on one of them,
-// the learning stages on the smallest synthetic building. It must finish,
+// knn, window smoothing) on two real Kinect frames, exact mode on office1 (the
+// kd-tree normals of a frame_2012* frame cost half a minute), the learning
+// stages on the smallest synthetic building at 64x48. It must finish,
 // print the per-frame table and the bill, and the bill's arithmetic must hold:
 // the describe column is the measured CPU per frame times ViDRILO's 6,968
 // frames (from the measurements file the tool writes), every total is the sum
@@ -43,7 +44,8 @@ TEST(BenchGrid, OneCellPrintsTheBillAndItsArithmeticHolds) {
   const RunResult r = run("(" + sourceDir() + "/tools/bench-grid --build '" + build + "' --work '" + (dir / "work") +
                           "' --kinect '" + kinectDir() +
                           "' --real-frames 2 --no-synth --exact-frames 1 --dets us --feats fpfh --dicts 10"
-                          " --classifiers knn --smooth window --global '' --learn-frames 44 --nodes '1 2'"
+                          " --classifiers knn --smooth window --global '' --learn-frames 44 --learn-size 64x48"
+                          " --nodes '1 2'"
                           " --shards 2 >'" + out + "')");
   const std::string md = fs::exists(out) ? readText(out) : "";
   ASSERT_EQ(r.exit_code, 0) << r.output << "\n--- stdout:\n" << md;
@@ -90,7 +92,10 @@ TEST(BenchGrid, OneCellPrintsTheBillAndItsArithmeticHolds) {
               num(rows["detect us"][col("CPU h bounded")]) + num(rows["us + fpfh"][col("CPU h bounded")]), tol)
       << md;
   EXPECT_GT(num(rows["us + fpfh"][col("describe")]), 0.0) << md;
-  EXPECT_GT(num(rows["us + fpfh"][col("train")]) + num(rows["us + fpfh"][col("classify")]), 0.0) << md;
+  // train measured at half and all of the learning building's training frames, priced at Sequence 1's
+  EXPECT_TRUE(std::regex_search(
+      md, std::regex(R"(\| knn \| 10 \| \d+, \d+ \| [0-9.]+, [0-9.]+ \| -?[0-9.]+ \([0-9.]+\) \| [0-9.]+ \| [0-9.]+x \| [0-9.]+ \| [0-9.]+x \|)")))
+      << md;
   EXPECT_GT(num(rows["us + fpfh"][col("CPU h exact")]), 0.0) << md;
 
   // the describe column is the measured CPU per frame (1 thread) times 6,968 frames
