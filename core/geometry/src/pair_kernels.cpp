@@ -163,7 +163,7 @@ template <bool kSwap>
     const int near2 = int(std::fabs(x2 - r2) < kUnitMargin) & int(r2 >= 1.f) & int(r2 <= top);
     const int near3 = int(std::fabs(x3 - r3) < kUnitMargin) & int(r3 >= 1.f) & int(r3 <= top);
     const int invalid = int(f4 == 0.f) | int(vn == 0.f);
-    const int exact = risky | near1 | near2 | near3 | int(xx == 0.f) | int(yy == 0.f) | int(x1 != x1) |
+    const int exact = risky | near1 | near2 | near3 | int(xx == 0.f) | (int(yy == 0.f) & int(xx < 0.f)) | int(x1 != x1) |
                       int(x2 != x2) | int(x3 != x3);
     o1[k] = static_cast<std::uint8_t>(i1 < nr ? i1 : nr - 1);
     o2[k] = static_cast<std::uint8_t>(i2 < nr ? i2 : nr - 1);
