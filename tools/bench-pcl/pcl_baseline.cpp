@@ -54,18 +54,22 @@ double cpuSeconds() {
   return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
+// radius: 0.05 m for fpfh / pfh / pfhrgb; 0.08 m for SHOT and Color-SHOT
+// (semloc's default), which build their own local reference frame.
 template <class Estimator, class Signature>
 void describe(Estimator& est, const pcl::PointCloud<PointT>::Ptr& keypoints,
               const pcl::PointCloud<PointT>::Ptr& surface, const pcl::PointCloud<pcl::Normal>::Ptr& normals,
-              const pcl::search::KdTree<PointT>::Ptr& tree, pcl::PointCloud<Signature>& out) {
+              const pcl::search::KdTree<PointT>::Ptr& tree, double radius, pcl::PointCloud<Signature>& out) {
   est.setInputCloud(keypoints);
   est.setSearchSurface(surface);
   est.setInputNormals(normals);
   est.setSearchMethod(tree);
-  est.setRadiusSearch(0.05);
+  est.setRadiusSearch(radius);
   est.compute(out);
 }
 
+// The descriptor is the signature's `histogram` array (the PFH family) or its
+// `descriptor` array (SHOT).
 template <class Signature>
 void write(std::ofstream& f, const pcl::PointCloud<PointT>& kp, const std::vector<std::int32_t>& count,
            const pcl::PointCloud<Signature>& d) {
@@ -77,36 +81,10 @@ void write(std::ofstream& f, const pcl::PointCloud<PointT>& kp, const std::vecto
     const float xyz[3] = {kp[i].x, kp[i].y, kp[i].z};
     f.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
     f.write(reinterpret_cast<const char*>(&count[i]), sizeof(std::int32_t));
-    f.write(reinterpret_cast<const char*>(d[i].histogram), sizeof d[i].histogram);
-  }
-}
-
-// SHOT and Color-SHOT: radius 0.08 m (semloc's default), their own local
-// reference frame; the descriptor is the signature's `descriptor` array.
-template <class Estimator, class Signature>
-void describeShot(Estimator& est, const pcl::PointCloud<PointT>::Ptr& keypoints,
-                  const pcl::PointCloud<PointT>::Ptr& surface, const pcl::PointCloud<pcl::Normal>::Ptr& normals,
-                  const pcl::search::KdTree<PointT>::Ptr& tree, pcl::PointCloud<Signature>& out) {
-  est.setInputCloud(keypoints);
-  est.setSearchSurface(surface);
-  est.setInputNormals(normals);
-  est.setSearchMethod(tree);
-  est.setRadiusSearch(0.08);
-  est.compute(out);
-}
-
-template <class Signature>
-void writeShot(std::ofstream& f, const pcl::PointCloud<PointT>& kp, const std::vector<std::int32_t>& count,
-               const pcl::PointCloud<Signature>& d) {
-  const std::uint64_t n = kp.size();
-  const std::int32_t dim = Signature::descriptorSize();
-  f.write(reinterpret_cast<const char*>(&n), sizeof n);
-  f.write(reinterpret_cast<const char*>(&dim), sizeof dim);
-  for (std::size_t i = 0; i < kp.size(); ++i) {
-    const float xyz[3] = {kp[i].x, kp[i].y, kp[i].z};
-    f.write(reinterpret_cast<const char*>(xyz), sizeof xyz);
-    f.write(reinterpret_cast<const char*>(&count[i]), sizeof(std::int32_t));
-    f.write(reinterpret_cast<const char*>(d[i].descriptor), sizeof d[i].descriptor);
+    if constexpr (requires { d[i].histogram; })
+      f.write(reinterpret_cast<const char*>(d[i].histogram), sizeof d[i].histogram);
+    else
+      f.write(reinterpret_cast<const char*>(d[i].descriptor), sizeof d[i].descriptor);
   }
 }
 
@@ -216,27 +194,27 @@ int main(int argc, char** argv) {
     if (feature == "fpfh") {
       pcl::FPFHEstimation<PointT, pcl::Normal, pcl::FPFHSignature33> est;
       pcl::PointCloud<pcl::FPFHSignature33> d;
-      describe(est, keypoints, surface, surface_normals, tree, d);
+      describe(est, keypoints, surface, surface_normals, tree, 0.05, d);
       write(out, *keypoints, count, d);
     } else if (feature == "pfh") {
       pcl::PFHEstimation<PointT, pcl::Normal, pcl::PFHSignature125> est;
       pcl::PointCloud<pcl::PFHSignature125> d;
-      describe(est, keypoints, surface, surface_normals, tree, d);
+      describe(est, keypoints, surface, surface_normals, tree, 0.05, d);
       write(out, *keypoints, count, d);
     } else if (feature == "shot") {
       pcl::SHOTEstimation<PointT, pcl::Normal, pcl::SHOT352> est;
       pcl::PointCloud<pcl::SHOT352> d;
-      describeShot(est, keypoints, surface, surface_normals, tree, d);
-      writeShot(out, *keypoints, count, d);
+      describe(est, keypoints, surface, surface_normals, tree, 0.08, d);
+      write(out, *keypoints, count, d);
     } else if (feature == "shotcolor") {
       pcl::SHOTColorEstimation<PointT, pcl::Normal, pcl::SHOT1344> est;
       pcl::PointCloud<pcl::SHOT1344> d;
-      describeShot(est, keypoints, surface, surface_normals, tree, d);
-      writeShot(out, *keypoints, count, d);
+      describe(est, keypoints, surface, surface_normals, tree, 0.08, d);
+      write(out, *keypoints, count, d);
     } else {
       pcl::PFHRGBEstimation<PointT, pcl::Normal, pcl::PFHRGBSignature250> est;
       pcl::PointCloud<pcl::PFHRGBSignature250> d;
-      describe(est, keypoints, surface, surface_normals, tree, d);
+      describe(est, keypoints, surface, surface_normals, tree, 0.05, d);
       write(out, *keypoints, count, d);
     }
     const double t4 = cpuSeconds();
