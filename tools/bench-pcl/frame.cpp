@@ -21,12 +21,9 @@
 #include "semloc/cloud.hpp"
 #include "semloc/normals.hpp"
 #include "semloc/plugins.hpp"
+#include "bench_clock.hpp"
 
-namespace {
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-}  // namespace
+using bench::now;
 
 int main(int argc, char** argv) {
   if (argc < 3) {

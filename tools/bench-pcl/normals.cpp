@@ -32,16 +32,12 @@
 
 #include "semloc/cloud.hpp"
 #include "semloc/normals.hpp"
+#include "bench_clock.hpp"
+
+using bench::cpuSeconds;
+using bench::now;
 
 namespace {
-double cpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
 bool finite(const pcl::Normal& n) {
   return std::isfinite(n.normal_x) && std::isfinite(n.normal_y) && std::isfinite(n.normal_z);
 }

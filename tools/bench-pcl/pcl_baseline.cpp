@@ -43,16 +43,13 @@
 #include <fstream>
 #include <iostream>
 #include <string>
+#include "bench_clock.hpp"
+
+using bench::cpuSeconds;
 
 using PointT = pcl::PointXYZRGBA;
 
 namespace {
-
-double cpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
 
 // radius: 0.05 m for fpfh / pfh / pfhrgb; 0.08 m for SHOT and Color-SHOT
 // (semloc's default), which build their own local reference frame.

@@ -26,17 +26,10 @@
 #include "semloc/cloud.hpp"
 #include "semloc/normals.hpp"
 #include "semloc/plugins.hpp"
+#include "../bench-pcl/bench_clock.hpp"
 
-namespace {
-double cpuSeconds() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
-  return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
-}
-double now() {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-}  // namespace
+using bench::cpuSeconds;
+using bench::now;
 
 int main(int argc, char** argv) {
   if (argc < 4) {
