@@ -10,6 +10,7 @@
 
 #include "semloc/error.hpp"
 #include "semloc/parallel.hpp"
+#include "semloc/spare.hpp"
 
 namespace semloc {
 
@@ -31,15 +32,23 @@ ParamSpecs normalParamSpecs() {
 
 namespace {
 
-Normals::Ptr nanNormals(const Cloud& c) {
-  auto out = std::make_shared<Normals>();
+/// `out` all NaN, of `c`'s size and shape, with a default header.
+void fillNan(Normals& out, const Cloud& c) {
   const float nan = std::numeric_limits<float>::quiet_NaN();
   pcl::Normal n;
   n.normal_x = n.normal_y = n.normal_z = n.curvature = nan;
-  out->points.assign(c.size(), n);
-  out->width = c.width;
-  out->height = c.height;
-  out->is_dense = false;
+  out.points.assign(c.size(), n);
+  out.header = {};
+  out.sensor_origin_ = Eigen::Vector4f::Zero();
+  out.sensor_orientation_ = Eigen::Quaternionf::Identity();
+  out.width = c.width;
+  out.height = c.height;
+  out.is_dense = false;
+}
+
+Normals::Ptr nanNormals(const Cloud& c) {
+  auto out = std::make_shared<Normals>();
+  fillNan(*out, c);
   return out;
 }
 
@@ -74,18 +83,9 @@ KeptEstimator& keptEstimator(unsigned w, unsigned h) {
 /// when nobody holds them any more (their pages are reused), else new ones.
 Normals::Ptr keptNanNormals(const Cloud& c) {
   thread_local Normals::Ptr spare;
-  if (!spare || spare.use_count() != 1) spare = std::make_shared<Normals>();
-  const float nan = std::numeric_limits<float>::quiet_NaN();
-  pcl::Normal n;
-  n.normal_x = n.normal_y = n.normal_z = n.curvature = nan;
-  spare->points.assign(c.size(), n);
-  spare->header = {};
-  spare->sensor_origin_ = Eigen::Vector4f::Zero();
-  spare->sensor_orientation_ = Eigen::Quaternionf::Identity();
-  spare->width = c.width;
-  spare->height = c.height;
-  spare->is_dense = false;
-  return spare;
+  auto out = reuseSpare(spare);
+  fillNan(*out, c);
+  return out;
 }
 
 /// PCL's covariance-matrix integral-image normals, its pixel loop run in

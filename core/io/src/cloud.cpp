@@ -13,6 +13,7 @@
 #include "semloc/parallel.hpp"
 #include "semloc/pcd_check.hpp"
 #include "semloc/rgbd.hpp"
+#include "semloc/spare.hpp"
 
 namespace semloc {
 
@@ -207,8 +208,7 @@ FrameCloud loadFrame(const std::string& path, const Camera& camera) {
   // the cloud of this thread's previous frame when nobody holds it any more
   // (a live frame, or a batch frame once described): its pages are reused
   thread_local std::shared_ptr<Cloud> spare;
-  auto cloud = spare && spare.use_count() == 1 ? spare : std::make_shared<Cloud>();
-  spare = cloud;
+  auto cloud = reuseSpare(spare);
   if (info.data == "ascii") {  // PCL's own parser: its number syntax is the reference
     spare = cloud = std::make_shared<Cloud>();  // fresh: fromPCLPointCloud2 keeps the unmapped fields it finds
     pcl::PCLPointCloud2 blob;
