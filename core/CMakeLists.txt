@@ -67,7 +67,7 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 endif()
 semloc_layer(learn LAYERS io base)
-semloc_layer(report LAYERS learn io base)
+semloc_layer(report LAYERS learn io base PRIVATE_LIBS ZLIB::ZLIB)  # index.html's figures, deflated
 semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm semloc_liblinear)
 semloc_layer(pipeline LAYERS plugins geometry learn io base)
 

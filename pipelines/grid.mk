@@ -27,7 +27,7 @@ grid:
 	  $(if $(SEMLOC_QUESTION),exit $$status;)$(if $(SEMLOC_DRY),echo '$(GRID_REPORT_CMD)'; exit $$status;) \
 	  $(GRID_REPORT_CMD); report=$$?; \
 	  [ -f $(GRID_OUT)/results.md ] && cat $(GRID_OUT)/results.md; \
-	  echo "grid: $(GRID_OUT)/results.md, results.csv, fig5.svg (and fig5-encodings.svg when the grid has other encodings)"; \
+	  echo "grid: $(GRID_OUT)/results.md, results.csv, fig5.svg (and fig5-encodings.svg when the grid has other encodings), index.html (the grid as one page)"; \
 	  case $$report in \
 	    0) if [ $$status -ne 0 ]; then echo "grid: a stage failed although every report exists (see the log above)" >&2; exit $$status; fi ;; \
 	    3) echo "grid: every run that could not be computed is a gap (its cause is in results.md and results.csv)" ;; \

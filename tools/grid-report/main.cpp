@@ -6,8 +6,11 @@
 // Reads score's report.json files (each must carry its "run" record,
 // semloc/run_info.hpp) and writes DIR/results.csv, DIR/results.md and
 // DIR/fig5.svg (the paper's configuration), with DIR/fig5-encodings.svg when
-// the grid has runs of other encodings, pyramids or fused features
-// (results.csv, the file Make tracks, last). The tables and the
+// the grid has runs of other encodings, pyramids or fused features, and
+// DIR/index.html, the grid as one self-contained page for a browser: the
+// table (sortable, filterable, the view in the URL fragment), Fig. 5, and per
+// row the run's figures, provenance and links (results.csv, the file Make
+// tracks, last). The tables and the
 // figure are semloc/grid_report.hpp (core/report); this is its command line.
 //
 // Gaps: with --missing-ok or --gaps, a report that does not exist is looked up
@@ -58,10 +61,10 @@ std::vector<std::string> readList(const std::string& path) {
 int main(int argc, char** argv) {
   semloc::StageCli cli("grid-report",
                        "Collect score reports (report.json with a \"run\" object) into "
-                       "results.csv, results.md and fig5.svg");
+                       "results.csv, results.md, fig5.svg and index.html");
   std::string out_dir, list, title = "Semantic localization: accuracy against dictionary size";
   std::vector<std::string> reports;
-  cli.app().add_option("--out-dir", out_dir, "folder for results.csv, results.md, fig5.svg")->required();
+  cli.app().add_option("--out-dir", out_dir, "folder for results.csv, results.md, fig5.svg, index.html")->required();
   cli.app().add_option("--reports-from", list,
                        "text file with one report.json path per line (blank lines and # comments skipped)");
   cli.app().add_option("--title", title, "title of results.md and fig5.svg")->capture_default_str();
@@ -92,7 +95,7 @@ int main(int argc, char** argv) {
     const bool encodings = std::filesystem::exists(d / "fig5-encodings.svg");
     cli.report("wrote " + (d / "results.md").string() + ", " + (d / "fig5.svg").string() + ", " +
                (encodings ? (d / "fig5-encodings.svg").string() + ", " : std::string()) +
-               (d / "results.csv").string() + " from " + std::to_string(g.runs.size()) + " reports" +
+               (d / "index.html").string() + ", " + (d / "results.csv").string() + " from " + std::to_string(g.runs.size()) + " reports" +
                (g.gaps.empty() ? "" : ", " + std::to_string(g.gaps.size()) + " gaps") +
                (g.missing.empty() ? "" : ", " + std::to_string(g.missing.size()) + " runs not computed"));
     for (const auto& e : g.gaps) std::cout << "grid-report: gap: " << e.file << ": " << *e.gap << "\n";

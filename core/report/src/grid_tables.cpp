@@ -122,21 +122,16 @@ std::string encodingText(const Entry& e) {
 }
 
 std::string resultsCsv(const std::vector<Entry>& es) {
-  std::string s =
-      "detector,feature,k,encoding,pyramid,classifier,global,smooth,accuracy,balanced_accuracy,macro_f1,n_frames,"
-      "cv_accuracy,cv_split,report,gap\n";
-  for (const auto& e : es) {
-    s += csvField(e.detector) + "," + csvField(e.feature) + "," + std::to_string(e.k) + "," + csvField(e.encoding) +
-         "," + csvField(e.pyramid) + "," + csvField(e.classifier) + "," + (e.global ? "1" : "0") + "," +
-         csvField(e.smooth) + ",";
-    if (e.gap)
-      s += ",,,,,," + csvField(e.file) + "," + csvField(*e.gap) + "\n";
-    else
-      s += fixed(e.accuracy, 6) + "," + (e.balanced ? fixed(*e.balanced, 6) : "") + "," +
-           (e.macro_f1 ? fixed(*e.macro_f1, 6) : "") + "," + std::to_string(e.n_frames) + "," +
-           (e.cv_accuracy ? fixed(*e.cv_accuracy, 6) : "") + "," + csvField(e.cv_split) + "," + csvField(e.file) +
-           ",\n";
-  }
+  std::string s;
+  auto line = [&s](const std::vector<std::string>& fields, bool quote) {
+    for (std::size_t i = 0; i < fields.size(); ++i) {
+      if (i) s += ',';
+      s += quote ? csvField(fields[i]) : fields[i];
+    }
+    s += '\n';
+  };
+  line(gridCsvColumns(), false);
+  for (const auto& e : es) line(gridCsvFields(e), true);
   return s;
 }
 
@@ -305,6 +300,33 @@ std::string resultsMd(const std::vector<Entry>& cells, const std::vector<Entry>&
 bool classifierLess(const std::string& a, const std::string& b) {
   const int ra = classifierRank(a), rb = classifierRank(b);
   return ra != rb ? ra < rb : a < b;
+}
+
+const std::vector<std::string>& gridCsvColumns() {
+  static const std::vector<std::string> columns = {
+      "detector", "feature", "k",          "encoding",    "pyramid",  "classifier", "global", "smooth",
+      "accuracy", "balanced_accuracy", "macro_f1", "n_frames", "cv_accuracy", "cv_split", "report", "gap"};
+  return columns;
+}
+
+std::vector<std::string> gridCsvFields(const GridEntry& e) {
+  std::vector<std::string> f = {e.detector, e.feature, std::to_string(e.k), e.encoding, e.pyramid, e.classifier,
+                                e.global ? "1" : "0", e.smooth};
+  if (e.gap) {
+    f.insert(f.end(), {"", "", "", "", "", "", e.file, *e.gap});
+  } else {
+    f.insert(f.end(), {fixed(e.accuracy, 6), e.balanced ? fixed(*e.balanced, 6) : "",
+                       e.macro_f1 ? fixed(*e.macro_f1, 6) : "", std::to_string(e.n_frames),
+                       e.cv_accuracy ? fixed(*e.cv_accuracy, 6) : "", e.cv_split, e.file, ""});
+  }
+  return f;
+}
+
+std::vector<GridEntry> gridRows(const Grid& g) {
+  std::vector<Entry> rows = g.cells;
+  rows.insert(rows.end(), g.smoothed.begin(), g.smoothed.end());
+  std::sort(rows.begin(), rows.end(), entryLess);
+  return rows;
 }
 
 GridEntry gridEntryFromJson(const Json& j, const std::string& file) {
@@ -511,12 +533,7 @@ Grid collectGrid(const std::vector<std::string>& files, bool missing_ok, const s
   return g;
 }
 
-std::string gridResultsCsv(const Grid& g) {
-  std::vector<Entry> rows = g.cells;
-  rows.insert(rows.end(), g.smoothed.begin(), g.smoothed.end());
-  std::sort(rows.begin(), rows.end(), entryLess);
-  return resultsCsv(rows);
-}
+std::string gridResultsCsv(const Grid& g) { return resultsCsv(gridRows(g)); }
 
 std::string gridResultsMd(const Grid& g, const std::string& title) {
   return resultsMd(g.cells, g.runs, title, g.missing, g.smoothed, gridComparisonMd(g));
@@ -672,7 +689,8 @@ void writeGrid(const std::string& out_dir, const Grid& g, const std::string& tit
   // results.csv is Make's target: last, so that an interruption never leaves
   // it newer than a missing results.md or fig5.svg
   writeFileAtomic((d / "results.md").string(), gridResultsMd(g, title));
-  writeFileAtomic((d / "fig5.svg").string(), gridFigure(g, title));
+  const std::string fig5 = gridFigure(g, title);
+  writeFileAtomic((d / "fig5.svg").string(), fig5);
   const std::string encodings = gridFigureEncodings(g, title);
   const fs::path fe = d / "fig5-encodings.svg";
   if (!encodings.empty()) {
@@ -680,6 +698,7 @@ void writeGrid(const std::string& out_dir, const Grid& g, const std::string& tit
   } else if (fs::remove(fe, ec); ec) {  // a previous grid's: it would not be this grid's figure
     fail(fe.string(), "cannot remove the previous grid's figure: " + ec.message());
   }
+  writeFileAtomic((d / "index.html").string(), gridPage(g, title, out_dir, fig5, encodings));
   writeFileAtomic((d / "results.csv").string(), gridResultsCsv(g));
 }
 }  // namespace semloc

@@ -22,6 +22,10 @@
 //                panel of their classifier.
 //   fig5-encodings.svg  (only when the grid has a new run) the same, one line per
 //                feature x encoding x pyramid.
+//   index.html   one self-contained page (no network: inline CSS and JS): the rows of
+//                results.csv, sortable and filterable, with the state in the URL
+//                fragment; Fig. 5 inline; per row, the run's figures, provenance and
+//                links to its files (gridPage; docs/pipeline.md).
 // Rows are sorted (detector, feature, k, encoding with bow first, pyramid with
 // none first, classifier with svm before knn), so the output does not depend on
 // the order of the inputs.
@@ -102,6 +106,12 @@ struct Grid {
 Grid collectGrid(const std::vector<std::string>& reports, bool missing_ok, const std::string& runs_dir);
 
 std::string gridResultsCsv(const Grid& g);
+/// The columns of results.csv, and one row's fields, unquoted (gridResultsCsv
+/// quotes them; gridPage shows them as they are).
+const std::vector<std::string>& gridCsvColumns();
+std::vector<std::string> gridCsvFields(const GridEntry& e);
+/// The rows of results.csv in its order: cells, gaps and smoothed runs.
+std::vector<GridEntry> gridRows(const Grid& g);
 std::string gridResultsMd(const Grid& g, const std::string& title);
 /// The section "The paper's configuration beside the best new one" of
 /// results.md ("" when every run is bow, no pyramid, single feature): per
@@ -119,10 +129,36 @@ std::string gridFigure(const Grid& g, const std::string& title);
 /// the grid has no run with another encoding, a pyramid or a fused feature.
 std::string gridFigureEncodings(const Grid& g, const std::string& title);
 
+/// index.html, the grid as one page for a browser, to be written in `page_dir`
+/// (its links to the runs' files are relative to it). Self-contained: inline
+/// CSS and JS, no network. Deterministic bytes.
+///  - the table: one row per row of results.csv (gridRows, the fields of
+///    gridCsvFields as they are), sortable by any column (click a header; again:
+///    reversed) and filterable by detector, feature, K, encoding, pyramid,
+///    classifier and smoothing (checkboxes of the values present);
+///  - the state in the URL fragment, so a link reproduces a view:
+///    #sort=<column>:asc|desc&det=<v>[,<v>...]&feat=&k=&enc=&pyr=&cls=&smooth=&run=<n>
+///    (column = a results.csv header; values URI-encoded; numeric columns sort as
+///    numbers; empty values last either way; ties keep results.csv's order;
+///    run = the row's number in results.csv, 1 = its first data row, opened);
+///  - fig5 and fig5_encodings ("" = none) inline;
+///  - per row, a <template> instantiated on click: the report's figures (its
+///    report.json "figures", files in the report's folder; confusion.svg when the
+///    key is absent), deflated and base64'd (unpacked by the browser's
+///    DecompressionStream), the run record, the provenance (predictions and
+///    inputs with their xxh3_64, the stage's parameters), the model's recipe and
+///    parameters (attributes of the model.h5 among the inputs, when it exists),
+///    relative links to report.md, report.json, the figures, predictions, model
+///    and the inputs; for a gap, its cause.
+/// Errors (naming the file): a report that cannot be read again, a figure its
+/// "figures" lists that is not there, an unreadable model.
+std::string gridPage(const Grid& g, const std::string& title, const std::string& page_dir, const std::string& fig5,
+                     const std::string& fig5_encodings);
+
 /// Writes out_dir/results.md, fig5.svg, fig5-encodings.svg (when the grid has
-/// new runs; else a stale one is removed) and then results.csv, Make's target
-/// (each atomically; out_dir is created): an interruption never leaves
-/// results.csv newer than a missing results.md or fig5.svg.
+/// new runs; else a stale one is removed), index.html and then results.csv,
+/// Make's target (each atomically; out_dir is created): an interruption never
+/// leaves results.csv newer than a missing results.md, fig5.svg or index.html.
 void writeGrid(const std::string& out_dir, const Grid& g, const std::string& title);
 
 }  // namespace semloc
