@@ -314,7 +314,7 @@ TEST(GridReport, GapsAreResults) {
 
 TEST(GridReport, WritesResultsCsvLast) {
   // results.csv is Make's target: when a sibling cannot be written, it must not be there
-  for (const char* sibling : {"results.md", "fig5.svg"}) {
+  for (const char* sibling : {"results.md", "fig5.svg", "index.html"}) {
     TempDir d("grid-order");
     const Grid g = makeGrid(d);
     const std::string out = d / "out";
@@ -394,4 +394,79 @@ TEST(GridReport, EncodingsPyramidsAndFusedFeatures) {
   EXPECT_EQ(xmlProblem(fe), "");
   EXPECT_NE(fe.find(">pfhrgb+shotcolor (bow)</text>"), std::string::npos);
   EXPECT_NE(fe.find(">fpfh (vlad)</text>"), std::string::npos);
+}
+
+TEST(GridReport, IndexHtmlCarriesEachRunsFiguresAndProvenance) {
+  TempDir d("grid-page-unit");
+  auto svg = [](const std::string& what) {
+    return "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"40\" height=\"20\"><title>" + what +
+           "</title><rect x=\"0\" y=\"0\" width=\"40\" height=\"20\" fill=\"#3060a0\"/></svg>\n";
+  };
+  // a new report (its "figures"), an older one (confusion.svg beside it, no key), one with no figure at all
+  auto report = [&](const std::string& folder, const std::string& feature, const json& figures) {
+    std::filesystem::create_directories(d / folder);
+    writeText(d / (folder + "/predictions-test.h5"), "not read by the page");
+    json j = {{"semloc_report", 1}, {"run", runInfo("us", feature, 25, "svm")}, {"accuracy", 0.5},
+              {"balanced_accuracy", 0.25}, {"n_frames", 80},
+              {"provenance",
+               {{"stage", "classify"},
+                {"predictions", {{"path", d / (folder + "/predictions-test.h5")}, {"xxh3_64", "0123456789abcdef"}}},
+                {"inputs", json::array({{{"path", d / (folder + "/model.h5")}, {"xxh3_64", "fedcba9876543210"}}})},
+                {"params", {{"classifier", "svm"}, {"note", "<&>"}}}}}};
+    if (!figures.is_null()) j["figures"] = figures;
+    writeText(d / (folder + "/report.json"), j.dump(1));
+    writeText(d / (folder + "/report.md"), "# report\n");
+    return d / (folder + "/report.json");
+  };
+  const std::string a = report("a", "fpfh", json::array({"confusion.svg", "timeline.svg", "words.svg"}));
+  for (const char* f : {"confusion.svg", "timeline.svg", "words.svg"}) writeText(d / (std::string("a/") + f), svg(f));
+  const std::string b = report("b", "shot", nullptr);
+  writeText(d / "b/confusion.svg", "<?xml version=\"1.0\"?>\n" + svg("old confusion"));
+  const std::string c = report("c", "pfhrgb", nullptr);
+  const std::string out = d / "out";
+  auto r = run(bin("grid-report") + " --out-dir '" + out + "' '" + c + "' '" + a + "' '" + b + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("index.html"), std::string::npos) << r.output;
+  const std::string html = readText(out + "/index.html");
+  EXPECT_EQ(countOf(html, "<template id=\"run-"), 3u);
+  EXPECT_NE(html.find("<figure id=\"fig5\"><svg"), std::string::npos);
+  // rows in results.csv's order (fpfh, pfhrgb, shot): run-1 is a, run-3 is b
+  EXPECT_NE(html.find("<a href=\"../a/report.json\">"), std::string::npos) << "links relative to the page";
+  EXPECT_NE(html.find("<code>xxh3_64 fedcba9876543210</code>"), std::string::npos) << "the inputs' hashes";
+  EXPECT_NE(html.find("<code>xxh3_64 0123456789abcdef</code>"), std::string::npos) << "the predictions' hash";
+  EXPECT_NE(html.find("model.h5</code> is not there"), std::string::npos) << "a model that is gone is said so";
+  EXPECT_EQ(html.find("<&>"), std::string::npos) << "escaped or packed, never raw";
+  // the packed figures, unpacked by an independent inflate (Python's zlib), are the files, in "figures" order
+  const std::string py =
+      "import re,base64,zlib,sys\n"
+      "h=open(sys.argv[1]).read()\n"
+      "for n in (1,2,3):\n"
+      "  t=re.search(r'<template id=\"run-%d\">(.*?)</template>'%n,h,re.S).group(1)\n"
+      "  for m in re.finditer(r'<figure class=\"svg\" data-z=\"([^\"]*)\" data-name=\"([^\"]*)\"',t):\n"
+      "    open(sys.argv[2]+'/%d-%s'%(n,m.group(2)),'wb').write(zlib.decompress(base64.b64decode(m.group(1))))\n";
+  writeText(d / "unpack.py", py);
+  std::filesystem::create_directories(d / "figs");
+  r = run("/usr/bin/python3 '" + (d / "unpack.py") + "' '" + out + "/index.html' '" + (d / "figs") + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (const char* f : {"confusion.svg", "timeline.svg", "words.svg"})
+    EXPECT_EQ(readText(d / (std::string("figs/1-") + f)), svg(f)) << f;
+  EXPECT_EQ(readText(d / "figs/3-confusion.svg"), "\n" + svg("old confusion")) << "the XML prolog dropped";
+  EXPECT_FALSE(std::filesystem::exists(d / "figs/2-confusion.svg")) << "no figure, none made up";
+  std::size_t n = 0;
+  for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(d / "figs")) ++n;
+  EXPECT_EQ(n, 4u);
+
+  // the same bytes again, whatever the order of the reports
+  r = run(bin("grid-report") + " --out-dir '" + out + "' '" + b + "' '" + a + "' '" + c + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(readText(out + "/index.html"), html);
+
+  // a figure the report lists that is not there: an error naming both, and no results.csv
+  std::filesystem::remove(d / "a/words.svg");
+  const std::string out2 = d / "out2";
+  r = run(bin("grid-report") + " --out-dir '" + out2 + "' '" + a + "' '" + b + "'");
+  EXPECT_NE(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find(a), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("words.svg"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(out2 + "/results.csv"));
 }
