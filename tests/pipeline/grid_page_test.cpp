@@ -209,6 +209,27 @@ TEST(GridPage, ARealGridInHeadlessChromium) {
     EXPECT_EQ(tableRows(l.dom), sorted(want, col("accuracy"), true, false));
   }
 
+  // clicks go through the fragment: a header twice (descending), a smoothing box unchecked
+  {
+    std::string clicked = readText(page);
+    clicked.insert(clicked.rfind("</body>"),
+                   "<script>var th = document.querySelector('th[data-col=\"balanced_accuracy\"]'); th.click();\n"
+                   "setTimeout(function () { th.click(); }, 50);\n"
+                   "setTimeout(function () { document.querySelector('fieldset[data-key=\"smooth\"] "
+                   "input[value=\"hmm\"]').click(); }, 100);\n"
+                   "setTimeout(function () { document.body.setAttribute('data-hash', location.hash); }, 200);"
+                   "</script>\n");
+    writeText((grid / "clicked.html").string(), clicked);
+    const Load l = browse(d, "file://" + (grid / "clicked.html").string(), "--virtual-time-budget=5000 --dump-dom");
+    EXPECT_TRUE(l.console.empty()) << l.console.front();
+    EXPECT_NE(l.dom.find("data-hash=\"#sort=balanced_accuracy:desc&amp;smooth=none\""), std::string::npos)
+        << l.dom.substr(l.dom.find("<body"), 200);
+    std::vector<std::vector<std::string>> want;
+    for (const auto& row : data)
+      if (row[col("smooth")] == "none") want.push_back(row);
+    EXPECT_EQ(tableRows(l.dom), sorted(want, col("balanced_accuracy"), true, true));
+  }
+
   long long run_panel = 0;
   // an opened run (a smoothed one, the last row): its figure unpacked, its predictions' hash, links that resolve
   {
