@@ -1,4 +1,5 @@
-// score: metrics of a predictions artifact -> report.json, report.md, confusion.svg
+// score: metrics of a predictions artifact -> report.json, report.md, confusion.svg, timeline.svg
+// (and words.svg with --train-histograms)
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -13,7 +14,8 @@
 int main(int argc, char** argv) {
   semloc::StageCli cli("score",
                        "Score a predictions artifact against its truth labels: writes "
-                       "report.md, confusion.svg and report.json to --out-dir and prints the "
+                       "report.md, confusion.svg, timeline.svg (the walk), words.svg (the words per room, "
+                       "with --train-histograms) and report.json to --out-dir and prints the "
                        "accuracy and the report's path");
   semloc::ScoreStageOptions o;
   semloc::bindOptions(cli, o);
@@ -32,18 +34,30 @@ int main(int argc, char** argv) {
     if (!std::filesystem::is_regular_file(predictions))
       semloc::fail(predictions, "no such predictions file");
     const semloc::PredictionArtifact p = semloc::readPredictions(predictions);
-    const semloc::Report report =
-        semloc::buildReport(p, predictions, semloc::inputRecord(predictions), title, run);
+    semloc::Report report = semloc::buildReport(p, predictions, semloc::inputRecord(predictions), title, run);
+    if (!o.raw_predictions.empty()) {
+      if (!std::filesystem::is_regular_file(o.raw_predictions))
+        semloc::fail(o.raw_predictions, "no such predictions file (--raw-predictions)");
+      semloc::addRawPredictions(report, semloc::readPredictions(o.raw_predictions), o.raw_predictions,
+                                semloc::inputRecord(o.raw_predictions));
+    }
+    if (!o.train_histograms.empty()) {
+      if (!std::filesystem::is_regular_file(o.train_histograms))
+        semloc::fail(o.train_histograms, "no such histograms file (--train-histograms)");
+      semloc::addTrainHistograms(report, o.train_histograms, semloc::inputRecord(o.train_histograms));
+    }
     semloc::writeReport(out_dir, report);
     // One summary line; the report itself is in report.md (Makefile.pipeline's
     // `all` prints it once).
     const std::filesystem::path d(out_dir);
+    std::string figures;
+    for (const auto& f : semloc::reportFigures(report)) figures += ", " + f;
     char bal[32] = "";
     if (report.metrics.balanced_accuracy)
       std::snprintf(bal, sizeof bal, ", balanced accuracy %.4f", *report.metrics.balanced_accuracy);
     char acc[32];
     std::snprintf(acc, sizeof acc, "%.4f", report.metrics.accuracy);
     cli.report("accuracy " + std::string(acc) + bal + " on " + std::to_string(report.metrics.n_frames) +
-               " frames; report: " + (d / "report.md").string() + " (report.json, confusion.svg beside it)");
+               " frames; report: " + (d / "report.md").string() + " (report.json" + figures + " beside it)");
   });
 }

@@ -64,6 +64,10 @@ TEST(LinearPipeline, MakeClsLinearCalibratesAndSmoothAndLocalizeTakeIt) {
   const Json j = Json::parse(readText(d / (dir + "smooth-hmm/report-test/report.json")));
   EXPECT_EQ(j["run"]["classifier"], "linear");
   EXPECT_EQ(j["run"]["smooth"], "hmm");
+  // the smoothed run's timeline shows the classifier's labels above the smoothed ones
+  EXPECT_EQ(j["timeline"]["raw_predictions"]["path"], dir + "predictions-test.h5");
+  EXPECT_EQ(j["figures"].size(), 3u);
+  EXPECT_NE(readText(d / (dir + "smooth-hmm/report-test/timeline.svg")).find("<g id=\"smoothed\">"), std::string::npos);
 
   // localize, frame by frame, gives the batch's smoothed answers
   std::string frames;

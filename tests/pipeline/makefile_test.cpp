@@ -73,6 +73,38 @@ TEST_F(Pipeline, FullRunScoresClearlyAboveChance) {
   EXPECT_TRUE(fs::exists(*dir_ / "work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/confusion.svg"));
 }
 
+// score draws the walk and the words per room of every run: the training
+// histograms (a fused feature's first part's) and, smoothed, the unsmoothed
+// predictions are its inputs
+TEST_F(Pipeline, ReportsDrawTheWalkAndTheWords) {
+  const fs::path dir = *dir_ / "work/runs/demo/us/fpfh/dict-train-k50/svm/report-test";
+  const auto j = nlohmann::json::parse(readText(dir / "report.json"));
+  EXPECT_EQ(j["figures"], nlohmann::json({"confusion.svg", "timeline.svg", "words.svg"}));
+  for (const char* f : {"timeline.svg", "words.svg"}) EXPECT_EQ(xmlProblem(readText(dir / f)), "") << f;
+  EXPECT_EQ(j["separating_words"]["histograms"]["path"], "work/runs/demo/us/fpfh/dict-train-k50/histograms-train.h5");
+  EXPECT_EQ(j["separating_words"]["dims"], 50);
+  EXPECT_EQ(j["timeline"]["raw_predictions"], nullptr);
+  EXPECT_EQ(j["timeline"]["errors"], j["n_frames"].get<int>() - j["correct"].get<int>());
+  const std::string md = readText(dir / "report.md");
+  EXPECT_NE(md.find("![timeline](timeline.svg)"), std::string::npos);
+  EXPECT_NE(md.find("| 1 | "), std::string::npos) << "the most separating words\n" << md;
+
+  auto r = run(makeCmd(*dir_, "-n SMOOTH=hmm"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(stagesPlanned(r.output), (std::vector<std::string>{"smooth", "score"})) << r.output;
+  const std::regex smoothed(
+      R"(score --predictions work/runs/demo/us/fpfh/dict-train-k50/svm/smooth-hmm/predictions-test\.h5 )"
+      R"(--raw-predictions work/runs/demo/us/fpfh/dict-train-k50/svm/predictions-test\.h5 )"
+      R"(--train-histograms work/runs/demo/us/fpfh/dict-train-k50/histograms-train\.h5 )"
+      R"(--out-dir work/runs/demo/us/fpfh/dict-train-k50/svm/smooth-hmm/report-test )");
+  EXPECT_TRUE(std::regex_search(r.output, smoothed)) << r.output;
+  r = run(makeCmd(*dir_, "-n FEAT=shot+fpfh DICT=50"));
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::regex fused(R"(score --predictions \S*/us/shot\+fpfh/dict-train-k50/svm/predictions-test\.h5 )"
+                         R"(--train-histograms \S*/us/shot/dict-train-k50/histograms-train\.h5 --out-dir )");
+  EXPECT_TRUE(std::regex_search(r.output, fused)) << r.output;
+}
+
 TEST_F(Pipeline, UpToDateRunPlansNothing) {
   EXPECT_TRUE(plannedStages(*dir_, "").empty());
   EXPECT_EQ(run(makeCmd(*dir_, "-q work/runs/demo/us/fpfh/dict-train-k50/svm/report-test/report.json")).exit_code, 0);
@@ -117,7 +149,7 @@ TEST_F(Pipeline, ReportPrintedOnce) {
 
 TEST_F(Pipeline, ScoreWritesReportJsonLast) {
   // report.json is Make's target: when a sibling cannot be written, it must not be there
-  for (const char* sibling : {"report.md", "confusion.svg"}) {
+  for (const char* sibling : {"report.md", "confusion.svg", "timeline.svg"}) {
     TempDir out("score-order");
     fs::create_directories(out.path() / "r" / sibling / "blocker");  // a folder where the file should go
     auto r = run(bin("score") + " --predictions " +

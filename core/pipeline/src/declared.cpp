@@ -105,11 +105,16 @@ PipelineDecl declare() {
                          "--predictions $(in0) --model $(in1) --manifest $(DATA) --method $(smoothing)");
   smooth.smoothing = "some", smooth.threads = false;
   smooth.stamp = {"smooth-$(smoothing).opts", "", "$(SMOOTH_OPTS)", ""};
-  RuleDecl score = rule("score", "report@test", {"predictions@test"},
-                        "--predictions $(in0) --out-dir $(outdir) --run-info $(run_info)");
-  score.smoothing = "none", score.threads = false;
+  // the training histograms draw words.svg (a fused feature's: those of its first part); a smoothed run's
+  // report draws the unsmoothed predictions in its timeline too
+  RuleDecl score = rule("score", "report@test", {"predictions@test", "histograms@train"},
+                        "--predictions $(in0) --train-histograms $(firstword $(in1)) --out-dir $(outdir) "
+                        "--run-info $(run_info)");
+  score.smoothing = "none", score.threads = false, score.fused = true;
   RuleDecl score_smoothed = score;
-  score_smoothed.inputs = {"smoothed@test"};
+  score_smoothed.inputs = {"smoothed@test", "predictions@test", "histograms@train"};
+  score_smoothed.args = "--predictions $(in0) --raw-predictions $(in1) --train-histograms $(firstword $(in2)) "
+                        "--out-dir $(outdir) --run-info $(run_info)";
   score_smoothed.smoothing = "some";
   p.rules = {detect, describe, describe_global, cluster, encode, train, classify, smooth, score, score_smoothed};
   p.report_file = "report.json";

@@ -1,6 +1,7 @@
 #include "semloc/report.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 
@@ -112,7 +113,120 @@ Report buildReport(const PredictionArtifact& p, const std::string& path,
       {"params", p.prov.params},
       {"inputs", p.prov.inputs},
   };
+  r.frames = p.frames;
+  r.predicted = p.predictions.label;
   return r;
+}
+
+void addRawPredictions(Report& r, const PredictionArtifact& raw, const std::string& path, const Json& record) {
+  const std::size_t n = r.frames.size();
+  if (raw.frames.size() != n)
+    fail(path, "the unsmoothed predictions have " + std::to_string(raw.frames.size()) +
+                   " frames, the scored predictions " + std::to_string(n) + ": not the same sequence");
+  for (std::size_t i = 0; i < n; ++i) {
+    if (raw.frames.id[i] != r.frames.id[i])
+      fail(path, "frame " + std::to_string(i) + " is '" + raw.frames.id[i] + "', in the scored predictions '" +
+                     r.frames.id[i] + "': not the same frames");
+    if (raw.frames.label[i] != r.frames.label[i])
+      fail(path, "frame " + std::to_string(i) + " '" + raw.frames.id[i] +
+                     "' has another true class than in the scored predictions");
+  }
+  if (raw.classes.code != r.classes.code)
+    fail(path, "its classes are not those of the scored predictions (" + std::to_string(raw.classes.size()) +
+                   " vs " + std::to_string(r.classes.size()) + ", or in another order)");
+  if (raw.predictions.label.size() != n)
+    fail(path, std::to_string(raw.predictions.label.size()) + " predicted labels for " + std::to_string(n) +
+                   " frames");
+  for (std::size_t i = 0; i < n; ++i)
+    if (raw.predictions.label[i] < 0 || static_cast<std::size_t>(raw.predictions.label[i]) >= r.classes.size())
+      fail(path, "predicted label " + std::to_string(raw.predictions.label[i]) + " of frame " + std::to_string(i) +
+                     " is outside the " + std::to_string(r.classes.size()) + " classes");
+  r.raw_predicted = raw.predictions.label;
+  r.raw_record = record;
+}
+
+void addTrainHistograms(Report& r, const std::string& path, const Json& record) {
+  r.words = wordStatsOfFile(path, r.classes);
+  r.words_record = record;
+}
+
+std::vector<std::string> reportFigures(const Report& r) {
+  std::vector<std::string> f{"confusion.svg"};
+  if (r.frames.size() > 0) f.push_back("timeline.svg");
+  if (r.words) f.push_back("words.svg");
+  return f;
+}
+
+namespace {
+
+std::size_t errorsOf(const std::vector<std::int32_t>& truth, const std::vector<std::int32_t>& pred) {
+  std::size_t k = 0;
+  for (const Segment& s : errorRuns(truth, pred)) k += s.end - s.begin;
+  return k;
+}
+
+std::string smoothingMethod(const Report& r) {
+  const Json sm = smoothingSummary(r.provenance);
+  return sm.is_object() ? sm.value("method", std::string()) : std::string();
+}
+
+Json timelineJson(const Report& r) {
+  if (r.frames.size() == 0) return nullptr;
+  return {{"axis", timelineAxis(r.frames)},
+          {"room_changes", runLengths(r.frames.label).size() - 1},
+          {"errors", errorsOf(r.frames.label, r.predicted)},
+          {"raw_predictions", r.raw_predicted ? r.raw_record : Json(nullptr)},
+          {"raw_errors", r.raw_predicted ? Json(errorsOf(r.frames.label, *r.raw_predicted)) : Json(nullptr)}};
+}
+
+std::string className(const ClassList& c, std::size_t i) { return i < c.name.size() ? c.name[i] : ""; }
+
+Json wordsJson(const Report& r) {
+  if (!r.words) return nullptr;
+  const WordStats& w = *r.words;
+  Json top = Json::array();
+  for (std::size_t i = 0; i < std::min(kWordsListed, w.dims); ++i) {
+    const std::size_t d = w.ranking[i];
+    if (std::isnan(w.f[d])) break;
+    const std::size_t c = w.topClass(d);
+    top.push_back({{"rank", i + 1},
+                   {"index", d},
+                   {"f", std::isinf(w.f[d]) ? Json(nullptr) : Json(w.f[d])},
+                   {"class", r.classes.code[c]},
+                   {"class_name", className(r.classes, c)}});
+  }
+  return {{"histograms", r.words_record},
+          {"encoding", w.encoding},
+          {"unit", w.words ? "word" : "dimension"},
+          {"dims", w.dims},
+          {"frames", w.frames},
+          {"class_frames", w.class_frames},
+          {"drawn", wordsDrawn(w).size()},
+          {"statistic",
+           "one-way ANOVA F of each dimension over the labelled training frames, between the classes that have "
+           "frames (as sklearn.feature_selection.f_classif); f null: infinite (no spread within the classes)"},
+          {"scaling",
+           "words.svg: each dimension's class means divided by the highest (min-max over the classes when a "
+           "mean is negative)"},
+          {"top", top}};
+}
+
+}  // namespace
+
+std::string timelineSvg(const Report& r) {
+  TimelineInput t;
+  t.title = r.title;
+  t.classes = r.classes;
+  t.frames = r.frames;
+  t.predicted = r.predicted;
+  t.raw = r.raw_predicted;
+  t.smoothing = smoothingMethod(r);
+  return timelineSvg(t);
+}
+
+std::string wordsSvg(const Report& r) {
+  if (!r.words) throw Error("report: no words per room (no training histograms)");
+  return wordsSvg(*r.words, r.classes, r.title);
 }
 
 Json smoothingSummary(const Json& provenance) {
@@ -179,6 +293,9 @@ Json reportJson(const Report& r) {
   j["smoothing"] = smoothingSummary(r.provenance);
   j["provenance"] = r.provenance;
   j["definitions"] = definitions();
+  j["figures"] = reportFigures(r);
+  j["timeline"] = timelineJson(r);
+  j["separating_words"] = wordsJson(r);
   return j;
 }
 
@@ -258,6 +375,43 @@ std::string reportMarkdown(const Report& r) {
   s += "| predicted |";
   for (std::size_t p = 0; p < C; ++p) s += " " + std::to_string(m.per_class[p].predicted) + " |";
   s += " " + std::to_string(m.n_frames) + " |\n";
+
+  if (r.frames.size() > 0) {
+    const Json tl = timelineJson(r);
+    const bool time = tl.at("axis") == "time";
+    s += "\n## The walk\n\n![timeline](timeline.svg)\n\nThe test sequence in frame order (x: " +
+         std::string(time ? "seconds since the first frame" : "frame index") + "): " +
+         std::to_string(tl.at("room_changes").get<std::size_t>()) + " room changes; " +
+         std::to_string(tl.at("errors").get<std::size_t>()) + " frames wrong";
+    if (r.raw_predicted)
+      s += " after smoothing, " + std::to_string(tl.at("raw_errors").get<std::size_t>()) +
+           " before (the classifier's, `" + r.raw_record.value("path", std::string()) + "`)";
+    s += ".\n";
+  }
+  if (r.words) {
+    const WordStats& w = *r.words;
+    const std::string unit = w.words ? "word" : "dimension";
+    const std::size_t drawn = wordsDrawn(w).size();
+    s += "\n## The words per room\n\n![words per room](words.svg)\n\nMean training histogram per class (`" +
+         r.words_record.value("path", std::string()) + "`, " + std::to_string(w.frames) + " frames, " +
+         std::to_string(w.dims) + " " + unit + "s" +
+         (drawn < w.dims ? ", the " + std::to_string(drawn) + " most separating drawn" : std::string()) +
+         "). The " + unit + "s that separate the classes most, by the one-way ANOVA F over the training frames "
+         "(as scikit-learn's f_classif):\n\n| Rank | " + (w.words ? std::string("Word") : std::string("Dimension")) +
+         " | F | Highest mean in |\n|---:|---:|---:|---|\n";
+    std::size_t listed = 0;
+    for (std::size_t i = 0; i < std::min(kWordsListed, w.dims); ++i) {
+      const std::size_t d = w.ranking[i];
+      if (std::isnan(w.f[d])) break;
+      const std::size_t c = w.topClass(d);
+      s += "| " + std::to_string(i + 1) + " | " + std::to_string(d) + " | " +
+           (std::isinf(w.f[d]) ? std::string("\xE2\x88\x9E") : fixed(w.f[d], 2)) + " | " +
+           mdCell(r.classes.code[c]) + (className(r.classes, c).empty() ? "" : " " + mdCell(className(r.classes, c))) +
+           " |\n";
+      ++listed;
+    }
+    if (listed == 0) s += "| " + std::string(kUndefinedMd) + " | | | no " + unit + " separates the classes (F undefined) |\n";
+  }
   return s;
 }
 
@@ -356,6 +510,12 @@ std::string writeReport(const std::string& dir, const Report& r) {
   // leaves it newer than a missing report.md or confusion.svg.
   writeFileAtomic((d / "report.md").string(), md);
   writeFileAtomic((d / "confusion.svg").string(), confusionSvg(r));
+  if (r.frames.size() > 0) writeFileAtomic((d / "timeline.svg").string(), timelineSvg(r));
+  if (r.words) {
+    writeFileAtomic((d / "words.svg").string(), wordsSvg(r));
+  } else {
+    std::filesystem::remove(d / "words.svg", ec);  // an earlier report's, which this one does not list
+  }
   writeFileAtomic((d / "report.json").string(), reportJson(r).dump(2) + "\n");
   return md;
 }

@@ -233,13 +233,21 @@ struct SmoothStageOptions {
 /// score: writes a report, not an artifact; nothing recorded.
 struct ScoreStageOptions {
   std::string predictions, out_dir, title, run_info;
+  std::string raw_predictions, train_histograms;  // the timeline's unsmoothed row; words.svg
   template <class F>
   void fields(F&& f) {
     f(predictions, Opt("--predictions", "predictions artifact (.h5) from classify").required());
-    f(out_dir, Opt("--out-dir", "folder for report.json, report.md, confusion.svg").required());
+    f(out_dir, Opt("--out-dir", "folder for report.json, report.md, confusion.svg, timeline.svg (and words.svg)")
+                   .required());
     f(title, Opt("--title", "report title (default: from --run-info or the file name)"));
     f(run_info, Opt("--run-info", "JSON object describing the run, stored as \"run\" in report.json, e.g. "
                                   "'{\"detector\":\"harris3d\",\"feature\":\"shot\",\"k\":100,\"classifier\":\"svm\"}'"));
+    f(raw_predictions, Opt("--raw-predictions", "for smoothed --predictions: the classifier's predictions (.h5) "
+                                                "before smoothing (same frames and classes), drawn in timeline.svg "
+                                                "above the smoothed ones"));
+    f(train_histograms, Opt("--train-histograms", "the run's training histograms (.h5; same classes): words.svg, "
+                                                  "the mean histogram per class, and the most separating words "
+                                                  "(one-way ANOVA F) in report.md and report.json"));
   }
 };
 

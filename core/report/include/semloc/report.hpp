@@ -13,10 +13,23 @@
 //   provenance {predictions {path, xxh3_64}, stage, version, classifier, score_kind,
 //               sequence, params (the artifact's semloc_params), inputs (its semloc_inputs)},
 //   smoothing (null, or for smoothed predictions: smoothingSummary below),
-//   definitions {name: text}
+//   definitions {name: text},
+//   figures [file...]: the figures written beside report.json, in this order:
+//     "confusion.svg", "timeline.svg", and "words.svg" with --train-histograms,
+//   timeline {axis ("frame" | "time"), room_changes, errors (of the scored
+//     predictions), raw_predictions ({path, xxh3_64} of score --raw-predictions,
+//     or null), raw_errors (their errors, or null)},
+//   separating_words (null without --train-histograms, else {histograms {path,
+//     xxh3_64}, encoding, unit ("word" | "dimension"), dims, frames,
+//     class_frames [n per class], drawn (dimensions words.svg draws), statistic,
+//     scaling, top [{rank, index, f (null: infinite), class, class_name}]}:
+//     the kWordsListed dimensions of highest one-way ANOVA F, semloc/figures.hpp)
 // Undefined values (see metrics.hpp) are null in JSON and "–" in Markdown.
+#include <optional>
 #include <string>
+#include <vector>
 
+#include "semloc/figures.hpp"
 #include "semloc/metrics.hpp"
 #include "semloc/params.hpp"
 #include "semloc/schema.hpp"
@@ -31,6 +44,13 @@ struct Report {
   Metrics metrics;
   Json run;          // null when not given
   Json provenance = Json::object();
+  // what the timeline and the words per room are drawn from (semloc/figures.hpp)
+  FrameTable frames;                                         // the scored frames: truth, timestamps
+  std::vector<std::int32_t> predicted;                       // the scored labels
+  std::optional<std::vector<std::int32_t>> raw_predicted;    // addRawPredictions
+  Json raw_record;                                           // their inputRecord, or null
+  std::optional<WordStats> words;                            // addTrainHistograms
+  Json words_record;                                         // its inputRecord, or null
 };
 
 /// Metrics of a predictions artifact. `predictions_record` is
@@ -47,10 +67,25 @@ Json reportJson(const Report& r);
 /// the report's provenance; null for any other stage. reportJson's
 /// "smoothing".
 Json smoothingSummary(const Json& provenance);
+/// The predictions before smoothing (score --raw-predictions), drawn as the
+/// timeline's classifier row under the smoothed one. Refused naming `path`
+/// unless they have the scored frames (ids and truth, in order) and classes.
+void addRawPredictions(Report& r, const PredictionArtifact& raw, const std::string& path, const Json& record);
+/// The words per room from the training histograms at `path` (score
+/// --train-histograms; wordStatsOfFile: refused naming it unless its classes
+/// are the report's).
+void addTrainHistograms(Report& r, const std::string& path, const Json& record);
+/// The figures writeReport writes, in report.json's "figures" order.
+std::vector<std::string> reportFigures(const Report& r);
+
 std::string reportMarkdown(const Report& r);
 std::string confusionSvg(const Report& r);
+std::string timelineSvg(const Report& r);
+std::string wordsSvg(const Report& r);
 
-/// Writes dir/report.md, dir/confusion.svg and then dir/report.json (each
+/// Writes dir/report.md, the figures (confusion.svg, timeline.svg when the
+/// report has its frames, words.svg with the words per room; a words.svg left
+/// by an earlier report is removed) and then dir/report.json (each
 /// atomically; dir is created): report.json, the file Make tracks, comes last.
 /// Returns the Markdown.
 std::string writeReport(const std::string& dir, const Report& r);
