@@ -90,7 +90,9 @@ std::string timelineSvg(const TimelineInput& t) {
   }
   const double span = bounds[n];
 
-  const double W = 960, left = 170, right = 24, pw = W - left - right;
+  // wide enough for the title (~0.62 em a bold glyph), as confusion.svg
+  const double W = std::max(960.0, 0.62 * 15.0 * static_cast<double>(t.title.size()) + 40.0);
+  const double left = 170, right = 24, pw = W - left - right;
   auto X = [&](double b) { return left + pw * b / span; };
 
   struct Row {

@@ -177,7 +177,7 @@ std::string wordsSvg(const WordStats& s, const ClassList& classes, const std::st
   const std::string unit = s.words ? "word" : "dimension";
   const double cw = std::clamp(760.0 / static_cast<double>(std::max<std::size_t>(m, 1)), 3.0, 22.0);
   const double left = 200, right = 110, pw = cw * static_cast<double>(m);
-  const double W = std::max(left + pw + right, 720.0);
+  const double W = std::max({left + pw + right, 720.0, 0.62 * 15.0 * static_cast<double>(title.size()) + 40.0});
   const double rh = C <= 20 ? 18.0 : 12.0, top = 136, hm = rh * static_cast<double>(C);
   const double fh = 50, f_top = top + hm + 12;
   const double H = f_top + fh + 78;
