@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <limits>
 #include <random>
 #include <regex>
@@ -180,6 +181,7 @@ TEST(Timeline, LongWalkStaysSmall) {
   const std::string svg = semloc::timelineSvg(t);
   EXPECT_EQ(rects(group(svg, "truth")).size(), 92u);
   EXPECT_LT(svg.size(), 60000u) << svg.size();
+  std::cout << "timeline.svg of a 4,579-frame walk in 92 rooms: " << svg.size() << " bytes\n";
 }
 
 TEST(Timeline, RefusesLabelsOutsideTheClasses) {
