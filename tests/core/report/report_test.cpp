@@ -212,10 +212,11 @@ TEST(ScoreStage, WritesReportFromPredictionsFile) {
   const std::string svg = readText(out + "/confusion.svg");
   EXPECT_EQ(svg.rfind("<svg", 0), 0u);
   EXPECT_EQ(xmlProblem(svg), "");
-  // no temporary files left behind
+  // no temporary files left behind: report.md, report.json, confusion.svg, timeline.svg
   std::size_t files = 0;
   for (const auto& e : fs::directory_iterator(out)) { (void)e; ++files; }
-  EXPECT_EQ(files, 3u);
+  EXPECT_EQ(files, 4u);
+  EXPECT_EQ(xmlProblem(readText(out + "/timeline.svg")), "");
 
   // same input, same bytes; --title is used
   const std::string out2 = tmp / "out2";
