@@ -26,6 +26,8 @@ pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 pkg_check_modules(TURBOJPEG REQUIRED IMPORTED_TARGET libturbojpeg)
 # MATLAB .mat files (v5, and v7.3 = HDF5) of the dataset importers: Debian libmatio-dev
 pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
+# show's frame pictures: drawn and written as PNG by Cairo (Debian libcairo2-dev; text in DejaVu Sans)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_library(LIBSVM_LIBRARY NAMES svm REQUIRED)
 find_path(LIBSVM_INCLUDE_DIR NAMES svm.h PATH_SUFFIXES libsvm REQUIRED)
 # the linear classifier (core/plugins/src/linear.cpp): Debian liblinear-dev

@@ -67,9 +67,9 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
     PROPERTIES COMPILE_OPTIONS "-O3;-fno-math-errno;-fno-trapping-math;-ffp-contract=off")
 endif()
 semloc_layer(learn LAYERS io base)
-semloc_layer(report LAYERS learn io base)
+semloc_layer(report LAYERS learn io base PRIVATE_LIBS PkgConfig::CAIRO)
 semloc_layer(plugins LAYERS geometry learn io base PRIVATE_LIBS semloc_libsvm semloc_liblinear)
-semloc_layer(pipeline LAYERS plugins geometry learn io base)
+semloc_layer(pipeline LAYERS plugins report geometry learn io base)
 
 # Shared, so that the plug-ins' static registrations are always linked in and
 # every registry exists once.

@@ -59,7 +59,12 @@
 ##   FRAMES            PCD files to localize with the run's model (empty: paths read from stdin);
 ##                     one JSON line per frame on stdout, SMOOTH/SMOOTH_OPTS apply online
 ##
-## Targets: all (default: one run, prints its report), grid, localize, help, clean-runs, clean-demo.
+##   A frame drawn (make -f Makefile.pipeline show FRAME=<id>; docs/pipeline.md#show):
+##   FRAME             frame id whose PNG (keypoints by word, scores) and PLY the run writes to
+##                     <classifier or smooth folder>/show-<SEQ>/<id>.png and .ply
+##   SEQ = $(TEST_SEQ) its sequence (bars only for TEST_SEQ, the one the run classifies)
+##
+## Targets: all (default: one run, prints its report), grid, localize, show, help, clean-runs, clean-demo.
 ## Every command Make runs is printed: copy one to rerun a stage by hand.
 ## Two makes on the same WORK run one after the other (a lock in $(WORK)).
 

@@ -50,7 +50,7 @@ endfunction()
 file(GLOB_RECURSE SEMLOC_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 add_library(semloc_testsupport STATIC ${CMAKE_CURRENT_SOURCE_DIR}/support/test_support.cpp)
 target_include_directories(semloc_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(semloc_testsupport PUBLIC semloc_core GTest::gtest PkgConfig::MATIO)  # tests write .mat files
+target_link_libraries(semloc_testsupport PUBLIC semloc_core GTest::gtest PkgConfig::MATIO PkgConfig::CAIRO)  # tests write .mat files, decode PNGs
 target_compile_definitions(semloc_testsupport PUBLIC
   SEMLOC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SEMLOC_BIN_DIR="${SEMLOC_BIN_DIR}"

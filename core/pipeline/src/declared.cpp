@@ -30,6 +30,7 @@ PipelineDecl declare() {
       {"score", "report.json, report.md and the confusion matrix", true, "512M", true},
       {"validate", "block cross-validation of a classifier's parameters on one sequence", false, ""},
       {"localize", "the robot side: a trained model on live frames", false, ""},
+      {"show", "one frame drawn: a PNG of its keypoints by word and its scores, a PLY of its keypoints", false, ""},
       {"import-features", "descriptors computed elsewhere, as a descriptors artifact", false, ""},
   };
   // ---- dimensions of a run, in the order of its folders

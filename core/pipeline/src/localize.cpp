@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "semloc/error.hpp"
+#include "semloc/kmeans.hpp"
 #include "semloc/normals.hpp"
 #include "semloc/pipeline.hpp"
 #include "semloc/records.hpp"
@@ -135,7 +136,7 @@ void Localizer::reset() {
   if (smoother_) smoother_->reset();
 }
 
-Localization Localizer::localize(const std::string& path) {
+Localization Localizer::localize(const std::string& path, bool detail) {
   const auto t_start = Clock::now();
   Localization out;
   out.frame = path;
@@ -160,7 +161,7 @@ Localization Localizer::localize(const std::string& path) {
     row = out.descriptors ? std::move(o.values) : std::vector<float>(static_cast<std::size_t>(dim), 0.f);
   } else {  // detect's, describe's and encode's steps
     t = Clock::now();
-    const KeypointList k = detectFrame(*detector_, frame, run_.detector);
+    KeypointList k = detectFrame(*detector_, frame, run_.detector);
     out.ms.detect = msSince(t);
     out.keypoints = k.size();
     t = Clock::now();
@@ -185,6 +186,15 @@ Localization Localizer::localize(const std::string& path) {
       }
     }
     out.ms.encode = msSince(t);
+    if (detail) {
+      LocalizationDetail& d = out.detail.emplace();
+      d.frame = frame;
+      d.word.resize(out.descriptors);
+      const Dictionary& dict = *run_.dictionary;
+      assignNearest(o.values.data(), out.descriptors, dict.centroids.data(), dict.k, dict.dim, d.word.data());
+      d.descriptor_keypoint = std::move(o.keypoint);
+      d.keypoints = std::move(k);
+    }
   }
 
   t = Clock::now();

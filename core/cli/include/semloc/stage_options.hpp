@@ -297,6 +297,29 @@ struct LocalizeStageOptions {
   }
 };
 
+/// show: writes no artifact, records nothing. A run's frame (--manifest,
+/// --sequence, --frame, --keypoints, --descriptors) or a live one (--model,
+/// --cloud); the stage checks which.
+struct ShowStageOptions {
+  std::string manifest, sequence, frame, keypoints, descriptors, dictionary, predictions;
+  std::string model, cloud, out_dir;
+  template <class F>
+  void fields(F&& f) {
+    f(manifest, Opt("--manifest", "a run's frame: the dataset manifest (its frame source and camera)"));
+    f(sequence, Opt("--sequence", "a run's frame: the manifest's sequence"));
+    f(frame, Opt("--frame", "a run's frame: its id in the sequence"));
+    f(keypoints, Opt("--keypoints", "a run's frame: the sequence's keypoints artifact (detect)"));
+    f(descriptors, Opt("--descriptors", "a run's frame: the sequence's descriptors artifact (describe)"));
+    f(dictionary, Opt("--dictionary", "dictionary artifact: keypoints coloured by word (a run's frame: without it, "
+                                      "by detector response; live: default the model's)"));
+    f(predictions, Opt("--predictions", "a run's frame: the sequence's predictions (classify, or smooth: smoothed "
+                                        "scores) for the bars"));
+    f(model, Opt("--model", "a live frame: the model artifact (train), through localize's Localizer"));
+    f(cloud, Opt("--cloud", "a live frame: its PCD (or an image frame's source spec)"));
+    f(out_dir, Opt("--out-dir", "folder of <frame>.png and <frame>.ply").required());
+  }
+};
+
 /// import-features: the import records sequence, format, feature, ids (and
 /// dataset, ids_dataset when given) itself, as it resolves them.
 struct ImportFeaturesStageOptions {

@@ -48,6 +48,18 @@ struct StepTimes {
   double read = 0, normals = 0, detect = 0, describe = 0, encode = 0, classify = 0, smooth = 0, total = 0;
 };
 
+/// What show draws of a live frame (Localizer::localize with detail): the
+/// cloud as read, the detector's keypoints, each descriptor's keypoint and
+/// word. Local models only; not in localizationJson.
+struct LocalizationDetail {
+  FrameCloud frame;
+  KeypointList keypoints;
+  std::vector<std::int64_t> descriptor_keypoint;  // per descriptor: its index into keypoints
+  /// per descriptor: its nearest word (assignNearest, the bow encoder's
+  /// assignment, whatever the model's encoder)
+  std::vector<std::uint32_t> word;
+};
+
 struct Localization {
   std::string frame;                 // the PCD path
   std::int32_t label = -1;           // class index (TrainedRun::model.info.classes)
@@ -60,6 +72,7 @@ struct Localization {
   std::vector<float> histogram;
   std::optional<SmoothStep> smoothed;  // when a smoother is set
   StepTimes ms;
+  std::optional<LocalizationDetail> detail;  // localize(path, true) of a local model
 };
 
 class Localizer {
@@ -74,7 +87,9 @@ class Localizer {
   /// checks (detectFrame, describeFrame or describeGlobalFrame, encodeFrame,
   /// predictCalibrated). Throws semloc::Error naming the file on a bad PCD
   /// or a frame those checks refuse; the smoother's state is then unchanged.
-  Localization localize(const std::string& pcd_path);
+  /// With `detail` (show), also the frame's LocalizationDetail, filled after
+  /// the steps (the answer is the same either way; ms.total includes it).
+  Localization localize(const std::string& pcd_path, bool detail = false);
   /// Restart the smoother (a new walk).
   void reset();
   const TrainedRun& run() const { return run_; }
