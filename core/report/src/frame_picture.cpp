@@ -18,7 +18,7 @@ namespace semloc {
 
 namespace {
 
-constexpr int kMargin = 10, kPanelGap = 24, kLabelW = 150, kBarLen = 160, kValueW = 90, kRowH = 22, kBarH = 14;
+constexpr int kMargin = 10, kPanelGap = 24, kLabelW = 150, kBarLen = 160, kValueW = 120, kRowH = 22, kBarH = 14;
 constexpr int kCaptionLine = 18, kTitleH = 26, kLegendRowH = 18, kLegendCols = 4, kLegendMax = 16;
 constexpr const char* kFont = "DejaVu Sans";
 
@@ -176,7 +176,7 @@ void writeFramePng(const std::string& path, const FramePicture& p) {
     if (k.described) continue;
     const auto [x, y] = l.centre(k.u, k.v);
     cairo_new_path(cr);
-    for (int pass = 0; pass < 2; ++pass) {
+    for (int pass = r < 3 ? 1 : 0; pass < 2; ++pass) {  // small marks: the white cross alone
       setColour(cr, pass ? Rgb{255, 255, 255} : Rgb{0, 0, 0});
       cairo_set_line_width(cr, pass ? 2.0 : 4.0);
       const double a = pass ? r : r + 1;

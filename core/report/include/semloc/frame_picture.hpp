@@ -48,8 +48,8 @@ struct FrameLayout {
   double bar_full = 1;                // the score of a full-scale bar (1 for scores in [0, 1], else max |score|)
   int truth_x = 0;                    // the true class's marker: a black triangle left of the bar, its centre
   int legend_x = 0, legend_y = 0;     // the word legend's first swatch
-  int marker_radius = 4;              // a described keypoint's disk (outlined from 3); a dropped one's cross
-                                      // reaches this far: 2 to 4 px, smaller for dense keypoints
+  int marker_radius = 4;              // a described keypoint's disk, a dropped one's cross (outlined in black from 3):
+                                      // this far from its centre: 2 to 4 px, smaller for dense keypoints
   /// The PNG pixel at the centre of a keypoint's mark (described: its disk; dropped: its cross).
   std::pair<int, int> centre(double u, double v) const;
 };
