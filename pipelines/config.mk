@@ -59,7 +59,7 @@
 ##   FRAMES            PCD files to localize with the run's model (empty: paths read from stdin);
 ##                     one JSON line per frame on stdout, SMOOTH/SMOOTH_OPTS apply online
 ##
-##   A frame drawn (make -f Makefile.pipeline show FRAME=<id>; docs/pipeline.md#show):
+##   A frame drawn (make -f Makefile.pipeline show FRAME=<id>; docs/pipeline.md, "One frame, drawn"):
 ##   FRAME             frame id whose PNG (keypoints by word, scores) and PLY the run writes to
 ##                     <classifier or smooth folder>/show-<SEQ>/<id>.png and .ply
 ##   SEQ = $(TEST_SEQ) its sequence (bars only for TEST_SEQ, the one the run classifies)
