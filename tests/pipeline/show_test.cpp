@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <pcl/PCLPointCloud2.h>
+#include <pcl/io/pcd_io.h>
 #include <pcl/io/ply_io.h>
 
 #include <cmath>
@@ -274,6 +275,60 @@ TEST_F(Show, ALiveKinectFrameGetsLocalizesAnswer) {
       same += rgbOf(img.at(10 + int(u), 10 + int(v))) == (Rgb{q.r, q.g, q.b}) ? 1 : 0;
     }
   EXPECT_GT(same, finite / 20) << same << " of " << finite;
+}
+
+TEST_F(Show, AnUnorganizedLiveCloudIsProjectedWithTheRecipesCamera) {
+  // every third finite point of office1, as an unorganized cloud
+  const FrameCloud f = loadFrame(kinectDir() + "/office1.pcd");
+  pcl::PointCloud<pcl::PointXYZRGB> u;
+  std::size_t finite = 0;
+  for (const auto& q : f.cloud->points) {
+    if (!std::isfinite(q.z) || finite++ % 3) continue;
+    pcl::PointXYZRGB p;
+    p.x = q.x, p.y = q.y, p.z = q.z, p.r = q.r, p.g = q.g, p.b = q.b;
+    u.push_back(p);
+  }
+  u.width = static_cast<std::uint32_t>(u.size());
+  u.height = 1;
+  ASSERT_EQ(pcl::io::savePCDFileBinary(at("unorganized.pcd"), u), 0);
+  const std::string model = at(kRun + "/dict-train-k12/svm/model.h5");
+  const std::string cd = "cd " + dir_->path().string() + " && ";
+  const auto s = run(cd + bin("show") + " --model " + model + " --cloud " + at("unorganized.pcd") + " --out-dir " + at("u"));
+  ASSERT_EQ(s.exit_code, 0) << s.output;
+  const Json j = lastJsonLine(s.output);
+  const auto loc = run(cd + bin("localize") + " --model " + model + " " + at("unorganized.pcd"));
+  EXPECT_EQ(j["class"], lastJsonLine(loc.output)["class"]);
+  EXPECT_EQ(j["scores"], lastJsonLine(loc.output)["scores"]);
+  // the recipe's camera is the demo manifest's: the picture is its width x height, each pixel its nearest point's colour
+  const Json cam = Json::parse(readText(at("work/demo/manifest.json")))["camera"];
+  FramePicture shape;
+  shape.width = cam["width"].get<int>();
+  shape.height = cam["height"].get<int>();
+  shape.scores.assign(10, 0.5f);
+  shape.class_codes.assign(10, "X");
+  shape.keypoints.resize(j["keypoints"].get<std::size_t>());
+  const FrameLayout l = frameLayout(shape);
+  const Png img = readPng(at("u/unorganized.png"));
+  ASSERT_GE(img.width, l.image_x + shape.width * l.scale);
+  std::vector<float> depth(std::size_t(shape.width) * shape.height, 0.f);
+  std::vector<Rgb> colour(depth.size());
+  for (const auto& q : u.points) {
+    const long x = std::lround(cam["fx"].get<double>() * q.x / q.z + cam["cx"].get<double>());
+    const long y = std::lround(cam["fy"].get<double>() * q.y / q.z + cam["cy"].get<double>());
+    if (x < 0 || y < 0 || x >= shape.width || y >= shape.height) continue;
+    const std::size_t i = std::size_t(y) * shape.width + std::size_t(x);
+    if (depth[i] == 0.f || q.z < depth[i]) depth[i] = q.z, colour[i] = Rgb{q.r, q.g, q.b};
+  }
+  std::size_t filled = 0, same = 0;
+  for (int y = 0; y < shape.height; ++y)
+    for (int x = 0; x < shape.width; ++x) {
+      const std::size_t i = std::size_t(y) * shape.width + std::size_t(x);
+      if (depth[i] == 0.f) continue;
+      ++filled;
+      same += rgbOf(img.at(l.image_x + x * l.scale + l.scale - 1, l.image_y + y * l.scale + l.scale - 1)) == colour[i];
+    }
+  EXPECT_GT(filled, depth.size() / 2);
+  EXPECT_GT(same, filled / 2) << same << " of " << filled;
 }
 
 }  // namespace
