@@ -28,6 +28,7 @@
 #include <sstream>
 
 #include "semloc/error.hpp"
+#include "semloc/files.hpp"
 #include "semloc/grid_report.hpp"
 #include "semloc/stage.hpp"
 
@@ -35,17 +36,9 @@ namespace {
 
 using semloc::Error;
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) semloc::fail(path, "cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::vector<std::string> readList(const std::string& path) {
   std::vector<std::string> out;
-  std::istringstream in(readFile(path));
+  std::istringstream in(semloc::readFile(path));
   std::string line;
   while (std::getline(in, line)) {
     const auto b = line.find_first_not_of(" \t\r");

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <fstream>
 #include <mutex>
+#include <sstream>
 
 #include "semloc/error.hpp"
 
@@ -134,6 +135,14 @@ void writeAtomically(const std::string& path, const std::function<void(const std
     throw;
   }
   commitTemp(tmp, path);
+}
+
+std::string readFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 void writeFileAtomic(const std::string& path, const std::string& content) {

@@ -14,9 +14,11 @@
 #include <sstream>
 
 #include "semloc/error.hpp"
+#include "semloc/files.hpp"
 #include "semloc/grid_report.hpp"
 #include "semloc/h5io.hpp"
 #include "semloc/schema.hpp"
+#include "semloc/svgplot.hpp"
 
 namespace semloc {
 
@@ -24,30 +26,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-/// HTML text and attribute values (also inside <template>).
-std::string esc(const std::string& s) {
-  std::string out;
-  out.reserve(s.size());
-  for (char c : s) {
-    switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
-    }
-  }
-  return out;
-}
+/// HTML text and attribute values (also inside <template>): XML's five escapes, which HTML5 reads too.
+std::string esc(const std::string& s) { return xmlEscape(s); }
 
 std::string base64(const std::string& in) {
   static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";

@@ -31,14 +31,6 @@ std::string lower(std::string s) {
   return s;
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) fail(path, "cannot open");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 std::optional<double> optNumber(const Json& j, const char* key, const std::string& file) {
   if (!j.contains(key) || j.at(key).is_null()) return std::nullopt;
   if (!j.at(key).is_number()) fail(file, std::string("\"") + key + "\" is not a number");

@@ -1,5 +1,6 @@
 // semloc::writeAtomically and writeFileAtomic: a file appears whole under its
-// name or not at all, and no temporary is left beside it.
+// name or not at all, and no temporary is left beside it; readFile gives a
+// file's bytes back.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -73,6 +74,18 @@ TEST(Files, WriteFileAtomicReplacesAndFailsNamingThePath) {
   const std::string msg = semloc::test::errorOf([&] { semloc::writeFileAtomic(d / "dir", "x"); });
   EXPECT_NE(msg.find(d / "dir"), std::string::npos) << msg;
   EXPECT_EQ(namesIn(d.path()), (std::vector<std::string>{"a.txt", "dir"}));
+}
+
+TEST(Files, ReadFileGivesTheBytesAndFailsNamingThePath) {
+  TempDir d("files");
+  const std::string path = d / "b.bin";
+  const std::string bytes("\0one\r\ntwo\xff", 10);
+  semloc::writeFileAtomic(path, bytes);
+  EXPECT_EQ(semloc::readFile(path), bytes);
+  EXPECT_EQ(semloc::readFile(path).size(), 10u);
+  const std::string missing = d / "none.txt";
+  const std::string msg = semloc::test::errorOf([&] { semloc::readFile(missing); });
+  EXPECT_NE(msg.find(missing + ": cannot open"), std::string::npos) << msg;
 }
 
 }  // namespace

@@ -26,6 +26,10 @@ void installTempCleanup();
 /// rename(tmp, path), removing tmp and throwing semloc::Error naming `path` on failure.
 void commitTemp(const std::string& tmp, const std::string& path);
 
+/// The whole file, as bytes. Throws semloc::Error "<path>: cannot open" when it
+/// cannot be opened.
+std::string readFile(const std::string& path);
+
 /// Write text to `path` atomically (temporary name, then rename).
 void writeFileAtomic(const std::string& path, const std::string& content);
 
